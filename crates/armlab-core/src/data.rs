@@ -2,7 +2,7 @@
 
 use crate::error::{Error, Result};
 use crate::model::Model;
-use crate::spatial::{Force, Motion, RigidInertia, Se3, SpatialMatrix, Vec3};
+use crate::spatial::{ArticulatedInertia, Force, Motion, RigidInertia, Se3, SpatialMatrix, Vec3};
 
 /// Scratch space for the algorithms: nothing is allocated after [`Data::new`].
 ///
@@ -29,8 +29,10 @@ pub struct Data {
     pub s_dot: Vec<Motion>,
     /// Rigid-body or composite inertias `I_i`, `I^c_i`.
     pub inertia: Vec<RigidInertia>,
-    /// Articulated-body inertias `I^A_i`, or composite Coriolis factors `B^c_i`.
+    /// Composite Coriolis factors `B^c_i` (6x6).
     pub spatial: Vec<SpatialMatrix>,
+    /// Articulated-body inertias `I^A_i` of the ABA, in 3x3 blocks.
+    pub abi: Vec<ArticulatedInertia>,
     /// `U_i = I^A_i S_i` of the ABA.
     pub u: Vec<Force>,
     /// `D_i = S_i^T U_i` of the ABA.
@@ -60,6 +62,7 @@ impl Data {
             s_dot: vec![Motion::zero(); n],
             inertia: vec![RigidInertia::zero(); n],
             spatial: vec![SpatialMatrix::zero(); n],
+            abi: vec![ArticulatedInertia::default(); n],
             u: vec![Force::zero(); n],
             d: vec![0.0; n],
             u_scalar: vec![0.0; n],
@@ -82,6 +85,7 @@ impl Data {
             && self.s_dot.len() == n
             && self.inertia.len() == n
             && self.spatial.len() == n
+            && self.abi.len() == n
             && self.u.len() == n
             && self.d.len() == n
             && self.u_scalar.len() == n

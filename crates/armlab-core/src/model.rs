@@ -9,7 +9,7 @@
 
 use crate::dh::{Convention, DhRow};
 use crate::error::{Error, Result};
-use crate::spatial::{Mat3, Se3, Vec3};
+use crate::spatial::{Mat3, RigidInertia, Se3, Vec3};
 
 /// The kind of a joint.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -221,6 +221,12 @@ pub struct Joint {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Model {
     joints: Vec<Joint>,
+    /// Each joint's body as a spatial inertia in its joint frame (from `Joint::body`, cached).
+    inertias: Vec<RigidInertia>,
+    /// Each joint's reflected rotor inertia (`Drive::armature`, cached).
+    armatures: Vec<f64>,
+    /// Whether every drive is ideal (no friction, no rotor inertia).
+    ideal_drives: bool,
     /// Tool pose in the last joint frame.
     tool_in_joint: Se3,
     /// Tool pose in the last link frame, as given.
@@ -253,6 +259,21 @@ impl Model {
     #[inline]
     pub fn gravity(&self) -> Vec3 {
         self.gravity
+    }
+    /// The spatial inertia of each joint's body in its joint frame (from [`Joint::body`]).
+    #[inline]
+    pub fn body_inertias(&self) -> &[RigidInertia] {
+        &self.inertias
+    }
+    /// Each joint's reflected rotor inertia [`Drive::armature`] (kg m^2 or kg).
+    #[inline]
+    pub fn armatures(&self) -> &[f64] {
+        &self.armatures
+    }
+    /// Whether no joint has friction or rotor inertia.
+    #[inline]
+    pub fn ideal_drives(&self) -> bool {
+        self.ideal_drives
     }
 }
 
@@ -385,8 +406,17 @@ impl ModelBuilder {
             });
             prev_post = s.post;
         }
+        let inertias = joints
+            .iter()
+            .map(|j| RigidInertia::new(j.body.mass, &j.body.com, &j.body.inertia))
+            .collect();
+        let armatures = joints.iter().map(|j| j.drive.armature()).collect();
+        let ideal_drives = joints.iter().all(|j| j.drive.is_ideal());
         Ok(Model {
             joints,
+            inertias,
+            armatures,
+            ideal_drives,
             tool_in_joint: prev_post.mul(&tool_in_link),
             tool_in_link,
             gravity,

@@ -167,6 +167,47 @@ pub fn skew(x: &Vec3) -> Mat3 {
     Mat3::new(0.0, -x[2], x[1], x[2], 0.0, -x[0], -x[1], x[0], 0.0)
 }
 
+/// `R S R^T` for a symmetric `S`, the upper half computed and mirrored (45 products, not 54).
+#[inline(always)]
+pub fn rotate_sym(r: &Mat3, s: &Mat3) -> Mat3 {
+    let t = r * s;
+    let mut out = Mat3::zeros();
+    for i in 0..3 {
+        for j in i..3 {
+            let x = t[(i, 0)] * r[(j, 0)] + t[(i, 1)] * r[(j, 1)] + t[(i, 2)] * r[(j, 2)];
+            out[(i, j)] = x;
+            out[(j, i)] = x;
+        }
+    }
+    out
+}
+
+/// `M [p]` (two products an entry).
+#[inline(always)]
+pub fn mul_skew(m: &Mat3, p: &Vec3) -> Mat3 {
+    // [p] columns: (0, p2, -p1), (-p2, 0, p0), (p1, -p0, 0).
+    let mut out = Mat3::zeros();
+    for i in 0..3 {
+        out[(i, 0)] = m[(i, 1)] * p[2] - m[(i, 2)] * p[1];
+        out[(i, 1)] = m[(i, 2)] * p[0] - m[(i, 0)] * p[2];
+        out[(i, 2)] = m[(i, 0)] * p[1] - m[(i, 1)] * p[0];
+    }
+    out
+}
+
+/// `[p] M` (two products an entry): each column is `p × m_j`.
+#[inline(always)]
+pub fn skew_mul(p: &Vec3, m: &Mat3) -> Mat3 {
+    let mut out = Mat3::zeros();
+    for j in 0..3 {
+        let (x, y, z) = (m[(0, j)], m[(1, j)], m[(2, j)]);
+        out[(0, j)] = p[1] * z - p[2] * y;
+        out[(1, j)] = p[2] * x - p[0] * z;
+        out[(2, j)] = p[0] * y - p[1] * x;
+    }
+    out
+}
+
 /// The rotation vector (axis times angle, rad) of a rotation matrix: the matrix logarithm of SO(3).
 /// Accurate near 0 and near pi.
 pub fn log_so3(r: &Mat3) -> Vec3 {
@@ -464,16 +505,58 @@ impl Se3 {
     }
 
     /// A rigid-body inertia given in B coordinates, expressed in A (Featherstone 2008, sec. 2.13):
-    /// with `h' = R h`, `h_A = h' + m p` and `Ibar_A = R Ibar R^T - [h'][p] - [p][h'] - m [p]^2`.
+    /// with `h' = R h`, `h_A = h' + m p` and `Ibar_A = R Ibar R^T - [h'][p] - [p][h'] - m [p]^2`,
+    /// evaluated as `R Ibar R^T - p h'^T - h' p^T - m p p^T + (2 h'·p + m p·p) 1` (from
+    /// `[a][b] = b a^T - (a·b) 1`), the symmetric half only.
     #[inline]
     pub fn act_inertia(&self, i: &RigidInertia) -> RigidInertia {
         let hr = self.r * i.h;
-        let sp = skew(&self.p);
-        let sh = skew(&hr);
+        let (p, m) = (&self.p, i.mass);
+        let mut ibar = rotate_sym(&self.r, &i.ibar);
+        let diag = 2.0 * hr.dot(p) + m * p.dot(p);
+        for r in 0..3 {
+            for c in r..3 {
+                let mut x = ibar[(r, c)] - p[r] * hr[c] - hr[r] * p[c] - m * p[r] * p[c];
+                if r == c {
+                    x += diag;
+                }
+                ibar[(r, c)] = x;
+                ibar[(c, r)] = x;
+            }
+        }
         RigidInertia {
-            mass: i.mass,
-            h: hr + self.p * i.mass,
-            ibar: self.r * i.ibar * self.r.transpose() - sh * sp - sp * sh - sp * sp * i.mass,
+            mass: m,
+            h: hr + p * m,
+            ibar,
+        }
+    }
+
+    /// An articulated-body inertia given in B coordinates, expressed in A: the congruence
+    /// `X_B_A^T I X_B_A` in 3x3 blocks (the symmetric ones computed by halves):
+    /// with `A' = R A R^T`, `B' = R B R^T`, `C' = R C R^T`, `W = A'[p]` and `K = [p] B'`,
+    /// `A_A = A'`, `B_A = B' - W`, `C_A = C' + K + K^T - [p] W`.
+    #[inline]
+    pub fn act_articulated(&self, i: &ArticulatedInertia) -> ArticulatedInertia {
+        let r = &self.r;
+        let a = rotate_sym(r, &i.a);
+        let b = r * i.b * r.transpose();
+        let c = rotate_sym(r, &i.c);
+        let p = &self.p;
+        let w = mul_skew(&a, p);
+        let k = skew_mul(p, &b);
+        let pw = skew_mul(p, &w);
+        let mut c_out = c;
+        for row in 0..3 {
+            for col in row..3 {
+                let x = c[(row, col)] + k[(row, col)] + k[(col, row)] - pw[(row, col)];
+                c_out[(row, col)] = x;
+                c_out[(col, row)] = x;
+            }
+        }
+        ArticulatedInertia {
+            a,
+            b: b - w,
+            c: c_out,
         }
     }
 
@@ -583,6 +666,82 @@ impl AddAssign for RigidInertia {
     }
 }
 
+/// An articulated-body inertia (Featherstone 2008, sec. 7.2): a symmetric positive semi-definite
+/// map from motions to forces, in linear-first 3x3 blocks `[[a, b], [b^T, c]]` (`a`, `c`
+/// symmetric), so `I [v; w] = [a v + b w; b^T v + c w]`. A rigid-body inertia is the case
+/// `a = m 1`, `b = -[h]`, `c = Ibar`.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ArticulatedInertia {
+    /// Linear-linear block (symmetric), kg.
+    pub a: Mat3,
+    /// Linear-angular block, kg m.
+    pub b: Mat3,
+    /// Angular-angular block (symmetric), kg m^2.
+    pub c: Mat3,
+}
+
+impl ArticulatedInertia {
+    /// The articulated inertia of a lone rigid body.
+    #[inline]
+    pub fn from_rigid(i: &RigidInertia) -> Self {
+        ArticulatedInertia {
+            a: Mat3::from_diagonal_element(i.mass),
+            b: -skew(&i.h),
+            c: i.ibar,
+        }
+    }
+
+    /// `I m`.
+    #[inline]
+    pub fn mul_motion(&self, m: &Motion) -> Force {
+        Force {
+            f: self.a * m.v + self.b * m.w,
+            n: self.b.tr_mul(&m.v) + self.c * m.w,
+        }
+    }
+
+    /// `self - u u^T / d` for `u = [u1; u2]` (the rank-one update of the ABA).
+    #[inline]
+    pub fn sub_outer(&self, u: &Force, d: f64) -> ArticulatedInertia {
+        let (u1, u2) = (u.f / d, u.n);
+        let mut out = *self;
+        for r in 0..3 {
+            for c in 0..3 {
+                out.b[(r, c)] -= u1[r] * u2[c];
+            }
+            for c in r..3 {
+                let x = self.a[(r, c)] - u1[r] * u.f[c];
+                out.a[(r, c)] = x;
+                out.a[(c, r)] = x;
+                let y = self.c[(r, c)] - u2[r] * u2[c] / d;
+                out.c[(r, c)] = y;
+                out.c[(c, r)] = y;
+            }
+        }
+        out
+    }
+
+    /// The 6x6 matrix, linear-first blocks.
+    pub fn to_matrix(&self) -> Mat6 {
+        let mut x = Mat6::zeros();
+        x.fixed_view_mut::<3, 3>(0, 0).copy_from(&self.a);
+        x.fixed_view_mut::<3, 3>(0, 3).copy_from(&self.b);
+        x.fixed_view_mut::<3, 3>(3, 0)
+            .copy_from(&self.b.transpose());
+        x.fixed_view_mut::<3, 3>(3, 3).copy_from(&self.c);
+        x
+    }
+}
+
+impl AddAssign for ArticulatedInertia {
+    #[inline]
+    fn add_assign(&mut self, o: ArticulatedInertia) {
+        self.a += o.a;
+        self.b += o.b;
+        self.c += o.c;
+    }
+}
+
 /// A general linear map from motions to forces, 6x6 in linear-first blocks: an articulated-body
 /// inertia (Featherstone 2008, sec. 7.2) or a Coriolis factor `B(I, v)` (Echeandia and Wensing 2021).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -667,6 +826,44 @@ mod tests {
         let c = t.mul_trans_z(0.4);
         let d = t.mul(&Se3::trans(0.0, 0.0, 0.4));
         assert!((c.p - d.p).abs().max() < 1e-15);
+    }
+
+    fn sample_inertia() -> RigidInertia {
+        let ic = Mat3::new(0.3, 0.01, -0.02, 0.01, 0.25, 0.03, -0.02, 0.03, 0.2);
+        RigidInertia::new(2.5, &Vec3::new(0.1, -0.2, 0.3), &ic)
+    }
+
+    fn sample_transform() -> Se3 {
+        Se3::rot_x(0.7)
+            .mul(&Se3::rot_z(-1.3))
+            .mul(&Se3::trans(0.4, -0.5, 0.9))
+    }
+
+    #[test]
+    fn act_inertia_matches_6x6_congruence() {
+        let (i, x) = (sample_inertia(), sample_transform());
+        let fast = x.act_inertia(&i).to_matrix();
+        let full = x.act_spatial_matrix(&SpatialMatrix::from_inertia(&i)).0;
+        assert!((fast - full).abs().max() < 1e-14, "{fast} vs {full}");
+    }
+
+    #[test]
+    fn articulated_blocks_match_6x6_algebra() {
+        let (i, x) = (sample_inertia(), sample_transform());
+        let mut ai = ArticulatedInertia::from_rigid(&i);
+        assert!((ai.to_matrix() - i.to_matrix()).abs().max() < 1e-15);
+        // A general symmetric articulated inertia: a rigid one minus a rank-one update.
+        let u = Force::new(Vec3::new(0.3, -0.1, 0.2), Vec3::new(0.05, 0.2, -0.4));
+        ai = ai.sub_outer(&u, 7.0);
+        let uv = u.to_vec6();
+        let six = i.to_matrix() - uv * uv.transpose() / 7.0;
+        assert!((ai.to_matrix() - six).abs().max() < 1e-15);
+        let moved = x.act_articulated(&ai).to_matrix();
+        let full = x.act_spatial_matrix(&SpatialMatrix(six)).0;
+        assert!((moved - full).abs().max() < 1e-14, "{moved} vs {full}");
+        let m = Motion::new(Vec3::new(0.1, 0.2, -0.3), Vec3::new(-0.5, 0.4, 0.6));
+        let f = ai.mul_motion(&m).to_vec6();
+        assert!((f - six * m.to_vec6()).abs().max() < 1e-15);
     }
 
     #[test]

@@ -19,12 +19,12 @@
 
 use crate::data::Data;
 use crate::error::{Error, Result};
-use crate::model::Model;
-use crate::spatial::{Force, Motion, SpatialMatrix};
+use crate::model::{JointType, Model};
+use crate::spatial::{ArticulatedInertia, Force, Motion};
 
 use super::{
-    along, body_inertia, check_inputs, check_out, check_result, check_wrench, gravity_acceleration,
-    place_joints, project, subspace, tool_wrench_in_last_frame,
+    add_subspace, check_inputs, check_out, check_result, check_wrench, cross_subspace,
+    gravity_acceleration, place_parent_frames, project, tool_wrench_in_last_frame,
 };
 
 /// Joint accelerations `qdd` (m/s^2 or rad/s^2) into `qdd` (`n` values) for torques `tau` (N or N m)
@@ -58,58 +58,94 @@ pub(crate) fn aba_unchecked(
     qdd: &mut [f64],
 ) -> Result<()> {
     let n = model.n();
-    let joints = model.joints();
-    place_joints(model, data, q);
+    let joints = &model.joints()[..n];
+    let inertias = &model.body_inertias()[..n];
+    let armatures = &model.armatures()[..n];
+    let ideal = model.ideal_drives();
+    place_parent_frames(model, data, q);
+    let (qd, tau, qdd) = (&qd[..n], &tau[..n], &mut qdd[..n]);
     // Pass 1: velocities, velocity-product accelerations c_i (in data.a) and bias forces p^A_i
     // (in data.f); articulated inertias start as the rigid ones.
-    let mut v = Motion::zero();
-    for (i, j) in joints.iter().enumerate() {
-        let inertia = body_inertia(j);
-        let v_joint = along(j.joint_type, qd[i]);
-        v = data.parent_frames[i].inv_act_motion(&v) + v_joint;
-        data.a[i] = v.cross_motion(&v_joint);
-        data.f[i] = v.cross_force(&inertia.mul_motion(&v));
-        data.spatial[i] = SpatialMatrix::from_inertia(&inertia);
+    {
+        let frames = &data.parent_frames[..n];
+        let (cs, ps, ias) = (&mut data.a[..n], &mut data.f[..n], &mut data.abi[..n]);
+        let mut v = Motion::zero();
+        for i in 0..n {
+            let jt = joints[i].joint_type;
+            v = frames[i].inv_act_motion(&v);
+            // c_i = v_i × S qd_i (the S qd × S qd part is zero).
+            cs[i] = cross_subspace(&v, jt, qd[i]);
+            add_subspace(&mut v, jt, qd[i]);
+            ps[i] = v.cross_force(&inertias[i].mul_motion(&v));
+            ias[i] = ArticulatedInertia::from_rigid(&inertias[i]);
+        }
     }
     if let Some(w) = f_tool {
         let fw = tool_wrench_in_last_frame(model, data, w);
         data.f[n - 1] -= fw;
     }
     // Pass 2: articulated-body inertias and bias forces, tip to base.
-    for i in (0..n).rev() {
-        let jt = joints[i].joint_type;
-        let u = data.spatial[i].mul_motion(&subspace(jt));
-        let d = project(jt, &u) + joints[i].drive.armature();
-        if !(d > 0.0 && d.is_finite()) {
-            return Err(Error::Numerical {
-                reason: format!(
-                    "articulated inertia of joint {i} is {d}, not positive: the bodies from joint \
-                     {i} on are too light for double precision"
-                ),
-            });
-        }
-        let u_i = tau[i] - joints[i].drive.friction(qd[i]) - project(jt, &data.f[i]);
-        data.u[i] = u;
-        data.d[i] = d;
-        data.u_scalar[i] = u_i;
-        if i > 0 {
-            // Remove what joint i absorbs, then hand the rest to the parent.
-            let ia = data.spatial[i].sub_outer(&u, d);
-            let pa = data.f[i] + ia.mul_motion(&data.a[i]) + u * (u_i / d);
-            let x = &data.parent_frames[i];
-            let ia_parent = x.act_spatial_matrix(&ia);
-            let pa_parent = x.act_force(&pa);
-            data.spatial[i - 1] += ia_parent;
-            data.f[i - 1] += pa_parent;
+    {
+        let frames = &data.parent_frames[..n];
+        let (cs, ps, ias) = (&data.a[..n], &mut data.f[..n], &mut data.abi[..n]);
+        let (us, ds, uss) = (&mut data.u[..n], &mut data.d[..n], &mut data.u_scalar[..n]);
+        for i in (0..n).rev() {
+            let jt = joints[i].joint_type;
+            let ia = &ias[i];
+            // U = I^A S: the block column of the joint's axis.
+            let u = match jt {
+                JointType::Revolute => {
+                    Force::new(ia.b.column(2).into_owned(), ia.c.column(2).into_owned())
+                }
+                JointType::Prismatic => {
+                    Force::new(ia.a.column(2).into_owned(), ia.b.row(2).transpose())
+                }
+            };
+            let d = project(jt, &u) + armatures[i];
+            if !(d > 0.0 && d.is_finite()) {
+                return Err(Error::Numerical {
+                    reason: format!(
+                        "articulated inertia of joint {i} is {d}, not positive: the bodies from \
+                         joint {i} on are too light for double precision"
+                    ),
+                });
+            }
+            let friction = if ideal {
+                0.0
+            } else {
+                joints[i].drive.friction(qd[i])
+            };
+            let u_i = tau[i] - friction - project(jt, &ps[i]);
+            us[i] = u;
+            ds[i] = d;
+            uss[i] = u_i;
+            if i > 0 {
+                // Remove what joint i absorbs, then hand the rest to the parent.
+                let ia_rest = ia.sub_outer(&u, d);
+                let pa = ps[i] + ia_rest.mul_motion(&cs[i]) + u * (u_i / d);
+                let x = &frames[i];
+                let ia_parent = x.act_articulated(&ia_rest);
+                let pa_parent = x.act_force(&pa);
+                ias[i - 1] += ia_parent;
+                ps[i - 1] += pa_parent;
+            }
         }
     }
     // Pass 3: accelerations, base to tip.
+    let frames = &data.parent_frames[..n];
+    let (cs, us, ds, uss) = (
+        &data.a[..n],
+        &data.u[..n],
+        &data.d[..n],
+        &data.u_scalar[..n],
+    );
     let mut a = gravity_acceleration(model);
-    for (i, j) in joints.iter().enumerate() {
-        let a_prime = data.parent_frames[i].inv_act_motion(&a) + data.a[i];
-        let qdd_i = (data.u_scalar[i] - a_prime.dot(&data.u[i])) / data.d[i];
+    for i in 0..n {
+        let a_prime = frames[i].inv_act_motion(&a) + cs[i];
+        let qdd_i = (uss[i] - a_prime.dot(&us[i])) / ds[i];
         qdd[i] = qdd_i;
-        a = a_prime + along(j.joint_type, qdd_i);
+        a = a_prime;
+        add_subspace(&mut a, joints[i].joint_type, qdd_i);
     }
     Ok(())
 }

@@ -152,7 +152,7 @@ pub fn rnea_batch_with(
     for_each_row(model, count, out, n, |data, k, o| {
         let fk = w.get(k);
         let (q, qd, qdd) = (row(qs, n, k), row(qds, n, k), row(qdds, n, k));
-        rnea_unchecked(model, data, q, Some(qd), Some(qdd), fk.as_ref(), true, o);
+        rnea_unchecked(model, data, q, Some(qd), Some(qdd), fk.as_ref(), o);
         if drive {
             add_drive(model, Some(qd), Some(qdd), o);
         }
@@ -172,7 +172,6 @@ pub fn bias_batch(model: &Model, qs: &[f64], qds: &[f64], out: &mut [f64]) -> Re
             Some(row(qds, n, k)),
             None,
             None,
-            true,
             o,
         );
         check_result("bias", o)
@@ -184,7 +183,7 @@ pub fn gravity_batch(model: &Model, qs: &[f64], out: &mut [f64]) -> Result<()> {
     let count = rows(model, &[("q", qs)])?;
     let n = model.n();
     for_each_row(model, count, out, n, |data, k, o| {
-        rnea_unchecked(model, data, row(qs, n, k), None, None, None, true, o);
+        rnea_unchecked(model, data, row(qs, n, k), None, None, None, o);
         check_result("g", o)
     })
 }

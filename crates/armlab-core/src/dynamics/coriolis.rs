@@ -30,7 +30,7 @@ use crate::error::Result;
 use crate::model::{JointType, Model};
 use crate::spatial::{Motion, SpatialMatrix, Vec3};
 
-use super::{body_inertia, check_inputs, check_out, check_result, place_joints};
+use super::{check_inputs, check_out, check_result, place_joints};
 
 /// The Coriolis matrix `C(q, qd)` (n x n, row-major; N m s or N s per unit rate) into `out`
 /// (`n * n` values).
@@ -67,7 +67,7 @@ pub(crate) fn coriolis_unchecked(
             JointType::Prismatic => Motion::new(z, Vec3::zeros()),
         };
         v += s * qd[i];
-        let inertia = t.act_inertia(&body_inertia(j));
+        let inertia = t.act_inertia(&model.body_inertias()[i]);
         data.s[i] = s;
         data.s_dot[i] = v.cross_motion(&s);
         data.inertia[i] = inertia;

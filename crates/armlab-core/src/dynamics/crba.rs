@@ -19,7 +19,10 @@ use crate::data::Data;
 use crate::error::Result;
 use crate::model::Model;
 
-use super::{body_inertia, check_inputs, check_out, check_result, place_joints, project, subspace};
+use crate::model::JointType;
+use crate::spatial::{Force, RigidInertia, Vec3};
+
+use super::{check_inputs, check_out, check_result, place_parent_frames, project};
 
 /// The mass matrix `M(q)` (n x n, row-major, symmetric positive definite; kg, kg m or kg m^2),
 /// rotor armature included on the diagonal, into `out` (`n * n` values).
@@ -33,27 +36,45 @@ pub fn mass_matrix(model: &Model, data: &mut Data, q: &[f64], out: &mut [f64]) -
 /// [`mass_matrix`] without checks.
 pub(crate) fn crba_unchecked(model: &Model, data: &mut Data, q: &[f64], out: &mut [f64]) {
     let n = model.n();
-    let joints = model.joints();
-    place_joints(model, data, q);
+    let joints = &model.joints()[..n];
+    let armatures = &model.armatures()[..n];
+    place_parent_frames(model, data, q);
+    let frames = &data.parent_frames[..n];
+    let composite = &mut data.inertia[..n];
     // I^c_i = I_i.
-    for (i, j) in joints.iter().enumerate() {
-        data.inertia[i] = body_inertia(j);
-    }
+    composite.copy_from_slice(&model.body_inertias()[..n]);
+    let out = &mut out[..n * n];
     for i in (0..n).rev() {
         // Add this subtree's composite inertia to its parent's.
         if i > 0 {
-            let ic = data.parent_frames[i].act_inertia(&data.inertia[i]);
-            data.inertia[i - 1] += ic;
+            let ic = frames[i].act_inertia(&composite[i]);
+            composite[i - 1] += ic;
         }
         // F = I^c_i S_i; H_ii = S_i^T F.
-        let mut f = data.inertia[i].mul_motion(&subspace(joints[i].joint_type));
-        out[i * n + i] = project(joints[i].joint_type, &f) + joints[i].drive.armature();
+        let mut f = inertia_times_subspace(&composite[i], joints[i].joint_type);
+        out[i * n + i] = project(joints[i].joint_type, &f) + armatures[i];
         // Carry F down to each ancestor j: H_ij = H_ji = S_j^T F.
         for k in (0..i).rev() {
-            f = data.parent_frames[k + 1].act_force(&f);
+            f = frames[k + 1].act_force(&f);
             let h = project(joints[k].joint_type, &f);
             out[i * n + k] = h;
             out[k * n + i] = h;
+        }
+    }
+}
+
+/// `I S` for a joint's unit twist `S` (along z): the momentum of a unit joint rate, written out.
+#[inline(always)]
+fn inertia_times_subspace(i: &RigidInertia, jt: JointType) -> Force {
+    match jt {
+        // [m v - h × w; Ibar w + h × v] with v = 0, w = z
+        JointType::Revolute => Force::new(
+            Vec3::new(-i.h[1], i.h[0], 0.0),
+            i.ibar.column(2).into_owned(),
+        ),
+        // with v = z, w = 0
+        JointType::Prismatic => {
+            Force::new(Vec3::new(0.0, 0.0, i.mass), Vec3::new(i.h[1], -i.h[0], 0.0))
         }
     }
 }

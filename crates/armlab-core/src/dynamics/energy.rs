@@ -11,7 +11,7 @@ use crate::error::Result;
 use crate::model::Model;
 use crate::spatial::Motion;
 
-use super::{along, body_inertia, check_inputs, check_result, place_joints};
+use super::{along, check_inputs, check_result, place_joints, place_parent_frames};
 
 /// Kinetic energy `T = 1/2 qd^T M(q) qd` (J), the rotors' `1/2 armature qd^2` included.
 pub fn kinetic_energy(model: &Model, data: &mut Data, q: &[f64], qd: &[f64]) -> Result<f64> {
@@ -31,13 +31,13 @@ pub fn potential_energy(model: &Model, data: &mut Data, q: &[f64]) -> Result<f64
 
 /// [`kinetic_energy`] without checks.
 pub(crate) fn kinetic_unchecked(model: &Model, data: &mut Data, q: &[f64], qd: &[f64]) -> f64 {
-    place_joints(model, data, q);
+    place_parent_frames(model, data, q);
     let mut v = Motion::zero();
     let mut t = 0.0;
     for (i, j) in model.joints().iter().enumerate() {
         // v_i = iX_λ v_λ + S_i qd_i;  T += 1/2 v_i · I_i v_i.
         v = data.parent_frames[i].inv_act_motion(&v) + along(j.joint_type, qd[i]);
-        t += 0.5 * v.dot(&body_inertia(j).mul_motion(&v));
+        t += 0.5 * v.dot(&model.body_inertias()[i].mul_motion(&v));
         t += 0.5 * j.drive.armature() * qd[i] * qd[i];
     }
     t

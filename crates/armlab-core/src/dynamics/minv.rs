@@ -43,7 +43,7 @@ pub fn forward_dynamics_crba(
     let n = model.n();
     check_out("qdd", qdd, n)?;
     // b = RNEA(q, qd, 0, f_tool) = C qd + g + tau_f(qd) - J^T f_tool; the right-hand side is tau - b.
-    rnea_unchecked(model, data, q, Some(qd), None, w.as_ref(), true, qdd);
+    rnea_unchecked(model, data, q, Some(qd), None, w.as_ref(), qdd);
     add_drive(model, Some(qd), None, qdd);
     for (x, t) in qdd.iter_mut().zip(tau) {
         *x = t - *x;

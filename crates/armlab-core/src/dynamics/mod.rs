@@ -37,7 +37,7 @@ pub use rnea::{bias, gravity, rnea, rnea_rigid};
 use crate::data::Data;
 use crate::error::{check_finite, check_len, Error, Result};
 use crate::model::{Joint, JointType, Model};
-use crate::spatial::{Force, Motion, RigidInertia, Se3, Vec3};
+use crate::spatial::{Force, Motion, Se3, Vec3};
 
 /// The motion subspace `S` of a joint in its own frame: a unit rotation about z (revolute) or a unit
 /// translation along z (prismatic).
@@ -65,28 +65,76 @@ pub(crate) fn along(joint_type: JointType, x: f64) -> Motion {
     subspace(joint_type) * x
 }
 
-/// The spatial inertia of the body a joint carries, in the joint frame.
-#[inline]
-pub(crate) fn body_inertia(j: &Joint) -> RigidInertia {
-    RigidInertia::new(j.body.mass, &j.body.com, &j.body.inertia)
+/// `X_i` at `q`: the pose of joint frame i in joint frame i-1 (frame 0 for the first),
+/// `placement_i * Motion_z(q_i + offset_i)`.
+#[inline(always)]
+pub(crate) fn parent_frame(j: &Joint, q: f64) -> Se3 {
+    let v = q + j.offset;
+    match j.joint_type {
+        JointType::Revolute => j.placement.mul_rot_z(v),
+        JointType::Prismatic => j.placement.mul_trans_z(v),
+    }
 }
 
-/// Fills `data.parent_frames` (`X_i`, joint frame i in joint frame i-1) and `data.joint_frames`
-/// (`T_0_Ji`) at `q`.
+/// Fills `data.parent_frames` (`X_i`, joint frame i in joint frame i-1) at `q`: all that the
+/// recursive algorithms need (they work in joint frames).
+#[inline]
+pub(crate) fn place_parent_frames(model: &Model, data: &mut Data, q: &[f64]) {
+    for ((x, j), &qi) in data.parent_frames.iter_mut().zip(model.joints()).zip(q) {
+        *x = parent_frame(j, qi);
+    }
+}
+
+/// Fills `data.parent_frames` (`X_i`) and `data.joint_frames` (`T_0_Ji`) at `q`.
 #[inline]
 pub(crate) fn place_joints(model: &Model, data: &mut Data, q: &[f64]) {
+    place_parent_frames(model, data, q);
     let mut t = Se3::identity();
-    for (i, j) in model.joints().iter().enumerate() {
-        // X_i = placement_i * Motion_z(q_i + offset_i); T_0_Ji = T_0_J(i-1) X_i.
-        let v = q[i] + j.offset;
-        let x = match j.joint_type {
-            JointType::Revolute => j.placement.mul_rot_z(v),
-            JointType::Prismatic => j.placement.mul_trans_z(v),
-        };
-        data.parent_frames[i] = x;
-        t = t.mul(&x);
-        data.joint_frames[i] = t;
+    for (x, tj) in data.parent_frames.iter().zip(data.joint_frames.iter_mut()) {
+        t = t.mul(x);
+        *tj = t;
     }
+}
+
+/// `v_B = X^-1 v_A + S x`: a motion carried from the parent's frame into joint frame `x` (its pose
+/// `X` in the parent), plus the joint's own motion `S x`.
+#[inline(always)]
+pub(crate) fn carry_motion(x: &Se3, m: &Motion, jt: JointType, s: f64) -> Motion {
+    let mut out = x.inv_act_motion(m);
+    add_subspace(&mut out, jt, s);
+    out
+}
+
+/// `m += S s`: adds the joint's unit twist scaled by `s` to a motion in the joint's frame.
+#[inline(always)]
+pub(crate) fn add_subspace(m: &mut Motion, jt: JointType, s: f64) {
+    match jt {
+        JointType::Revolute => m.w[2] += s,
+        JointType::Prismatic => m.v[2] += s,
+    }
+}
+
+/// `m × (S s)`: the spatial cross product of a motion with the joint's unit twist scaled by `s`,
+/// written out (4 or 2 products instead of 18: `S` is along z).
+#[inline(always)]
+pub(crate) fn cross_subspace(m: &Motion, jt: JointType, s: f64) -> Motion {
+    match jt {
+        // [v × (0,0,s); w × (0,0,s)]
+        JointType::Revolute => Motion::new(
+            Vec3::new(m.v[1] * s, -m.v[0] * s, 0.0),
+            Vec3::new(m.w[1] * s, -m.w[0] * s, 0.0),
+        ),
+        // [w × (0,0,s); 0]
+        JointType::Prismatic => Motion::new(Vec3::new(m.w[1] * s, -m.w[0] * s, 0.0), Vec3::zeros()),
+    }
+}
+
+/// `T_0_Jn`, the pose of the last joint frame in frame 0, from `data.parent_frames`.
+#[inline]
+pub(crate) fn last_joint_frame(data: &Data) -> Se3 {
+    data.parent_frames
+        .iter()
+        .fold(Se3::identity(), |t, x| t.mul(x))
 }
 
 /// The base acceleration that stands for gravity: `a_0 = [-g; 0]` in frame 0.
@@ -96,10 +144,10 @@ pub(crate) fn gravity_acceleration(model: &Model) -> Motion {
 }
 
 /// A wrench given at the tool point P in base axes, as a spatial force on the last body in the last
-/// joint frame (about its origin), after [`place_joints`].
+/// joint frame (about its origin), after [`place_parent_frames`].
 #[inline]
 pub(crate) fn tool_wrench_in_last_frame(model: &Model, data: &Data, w: &Force) -> Force {
-    let t = &data.joint_frames[model.n() - 1];
+    let t = last_joint_frame(data);
     let p_tool = t.transform_point(&model.tool_in_joint_frame().p);
     // Moment about the frame-0 origin, then the frame-0 force into the last joint frame.
     let at_origin = Force::new(w.f, w.n + p_tool.cross(&w.f));

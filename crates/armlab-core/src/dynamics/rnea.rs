@@ -27,8 +27,8 @@ use crate::model::Model;
 use crate::spatial::{Force, Motion};
 
 use super::{
-    along, body_inertia, check_inputs, check_out, check_result, check_wrench, gravity_acceleration,
-    place_joints, project, tool_wrench_in_last_frame,
+    add_subspace, carry_motion, check_inputs, check_out, check_result, check_wrench,
+    cross_subspace, gravity_acceleration, place_parent_frames, project, tool_wrench_in_last_frame,
 };
 
 /// Joint torques `tau = M(q) qdd + C(q, qd) qd + g(q) + tau_f(qd) - J^T f_tool` (N m or N per joint)
@@ -50,7 +50,7 @@ pub fn rnea(
     check_inputs(model, data, &[("q", q), ("qd", qd), ("qdd", qdd)])?;
     let w = check_wrench(f_tool)?;
     check_out("tau", tau, model.n())?;
-    rnea_unchecked(model, data, q, Some(qd), Some(qdd), w.as_ref(), true, tau);
+    rnea_unchecked(model, data, q, Some(qd), Some(qdd), w.as_ref(), tau);
     add_drive(model, Some(qd), Some(qdd), tau);
     check_result("tau", tau)
 }
@@ -69,13 +69,16 @@ pub fn rnea_rigid(
     check_inputs(model, data, &[("q", q), ("qd", qd), ("qdd", qdd)])?;
     let w = check_wrench(f_tool)?;
     check_out("tau", tau, model.n())?;
-    rnea_unchecked(model, data, q, Some(qd), Some(qdd), w.as_ref(), true, tau);
+    rnea_unchecked(model, data, q, Some(qd), Some(qdd), w.as_ref(), tau);
     check_result("tau", tau)
 }
 
 /// Adds the drives' torques `armature_i qdd_i + tau_f,i(qd_i)` to `tau` (`None` means zeros).
 #[inline]
 pub(crate) fn add_drive(model: &Model, qd: Option<&[f64]>, qdd: Option<&[f64]>, tau: &mut [f64]) {
+    if model.ideal_drives() {
+        return;
+    }
     for (i, j) in model.joints().iter().enumerate() {
         if let Some(qd) = qd {
             tau[i] += j.drive.friction(qd[i]);
@@ -91,7 +94,7 @@ pub(crate) fn add_drive(model: &Model, qd: Option<&[f64]>, qdd: Option<&[f64]>, 
 pub fn gravity(model: &Model, data: &mut Data, q: &[f64], out: &mut [f64]) -> Result<()> {
     check_inputs(model, data, &[("q", q)])?;
     check_out("out", out, model.n())?;
-    rnea_unchecked(model, data, q, None, None, None, true, out);
+    rnea_unchecked(model, data, q, None, None, None, out);
     check_result("g", out)
 }
 
@@ -100,12 +103,11 @@ pub fn gravity(model: &Model, data: &mut Data, q: &[f64], out: &mut [f64]) -> Re
 pub fn bias(model: &Model, data: &mut Data, q: &[f64], qd: &[f64], out: &mut [f64]) -> Result<()> {
     check_inputs(model, data, &[("q", q), ("qd", qd)])?;
     check_out("out", out, model.n())?;
-    rnea_unchecked(model, data, q, Some(qd), None, None, true, out);
+    rnea_unchecked(model, data, q, Some(qd), None, None, out);
     check_result("bias", out)
 }
 
-/// [`rnea`] without checks; `None` for `qd` or `qdd` means zeros, `with_gravity = false` drops `g`.
-#[allow(clippy::too_many_arguments)]
+/// [`rnea`] without checks; `None` for `qd` or `qdd` means zeros.
 pub(crate) fn rnea_unchecked(
     model: &Model,
     data: &mut Data,
@@ -113,45 +115,84 @@ pub(crate) fn rnea_unchecked(
     qd: Option<&[f64]>,
     qdd: Option<&[f64]>,
     f_tool: Option<&Force>,
-    with_gravity: bool,
     tau: &mut [f64],
 ) {
-    let n = model.n();
-    place_joints(model, data, q);
-    let (mut v, mut a) = (
-        Motion::zero(),
-        if with_gravity {
-            gravity_acceleration(model)
-        } else {
-            Motion::zero()
-        },
-    );
-    // Forward pass: velocities, accelerations and the net force each body needs.
-    for (i, j) in model.joints().iter().enumerate() {
-        let x = &data.parent_frames[i];
-        let inertia = body_inertia(j);
-        let v_joint = along(j.joint_type, qd.map_or(0.0, |x| x[i]));
-        v = x.inv_act_motion(&v) + v_joint;
-        a = x.inv_act_motion(&a) + along(j.joint_type, qdd.map_or(0.0, |x| x[i]));
-        if qd.is_some() {
-            a += v.cross_motion(&v_joint);
-            data.f[i] = inertia.mul_motion(&a) + v.cross_force(&inertia.mul_motion(&v));
-        } else {
-            data.f[i] = inertia.mul_motion(&a);
-        }
+    place_parent_frames(model, data, q);
+    // One forward pass per case, so that no branch on the inputs is left in the loop.
+    match (qd, qdd) {
+        (Some(qd), Some(qdd)) => forward_pass::<true, true>(model, data, qd, qdd),
+        (Some(qd), None) => forward_pass::<true, false>(model, data, qd, qd),
+        (None, Some(qdd)) => forward_pass::<false, true>(model, data, qdd, qdd),
+        (None, None) => gravity_forward_pass(model, data),
     }
-    // The tool wrench acts on the last body.
     if let Some(w) = f_tool {
         let fw = tool_wrench_in_last_frame(model, data, w);
-        data.f[n - 1] -= fw;
+        data.f[model.n() - 1] -= fw;
     }
-    // Backward pass: project onto each joint axis, pass the rest to the parent.
-    for i in (0..n).rev() {
-        let j = &model.joints()[i];
-        tau[i] = project(j.joint_type, &data.f[i]);
-        if i > 0 {
-            let fp = data.parent_frames[i].act_force(&data.f[i]);
-            data.f[i - 1] += fp;
+    backward_pass(model, data, tau);
+}
+
+/// Velocities, accelerations and the net force each body needs (`data.f`), base to tip. With
+/// `VEL = false` the velocities are zero (`qd` is not read), with `ACC = false` so is `qdd`.
+#[inline(always)]
+fn forward_pass<const VEL: bool, const ACC: bool>(
+    model: &Model,
+    data: &mut Data,
+    qd: &[f64],
+    qdd: &[f64],
+) {
+    let (mut v, mut a) = (Motion::zero(), gravity_acceleration(model));
+    let n = model.n();
+    let joints = &model.joints()[..n];
+    let inertias = &model.body_inertias()[..n];
+    let frames = &data.parent_frames[..n];
+    let forces = &mut data.f[..n];
+    for i in 0..n {
+        let (x, jt, inertia) = (&frames[i], joints[i].joint_type, &inertias[i]);
+        let qddi = if ACC { qdd[i] } else { 0.0 };
+        if VEL {
+            // v_i = iX_λ v_λ + S qd_i;  a_i = iX_λ a_λ + S qdd_i + v_i × S qd_i (the S qd × S qd
+            // part is zero, so the carried v may stand for v_i in the product).
+            v = x.inv_act_motion(&v);
+            a = carry_motion(x, &a, jt, qddi) + cross_subspace(&v, jt, qd[i]);
+            add_subspace(&mut v, jt, qd[i]);
+            forces[i] = inertia.mul_motion(&a) + v.cross_force(&inertia.mul_motion(&v));
+        } else {
+            a = carry_motion(x, &a, jt, qddi);
+            forces[i] = inertia.mul_motion(&a);
         }
+    }
+}
+
+/// The forward pass of `g(q)`: with `v = 0` and `qdd = 0` each body's acceleration is gravity
+/// alone, `a_i = [R_0i^T (-g); 0]`, and its force `I_i a_i = [m a; h × a]`.
+#[inline(always)]
+fn gravity_forward_pass(model: &Model, data: &mut Data) {
+    let mut a = -model.gravity();
+    let n = model.n();
+    let inertias = &model.body_inertias()[..n];
+    let frames = &data.parent_frames[..n];
+    let forces = &mut data.f[..n];
+    for i in 0..n {
+        a = frames[i].r.tr_mul(&a);
+        let inertia = &inertias[i];
+        forces[i] = Force::new(a * inertia.mass, inertia.h.cross(&a));
+    }
+}
+
+/// Tip to base: project each body's force (with what its children pass on) onto the joint axis
+/// and hand the rest to the parent, `tau_i = S_i^T f_i`, `f_λ += λX*_i f_i`.
+#[inline(always)]
+fn backward_pass(model: &Model, data: &Data, tau: &mut [f64]) {
+    let n = model.n();
+    let joints = &model.joints()[..n];
+    let frames = &data.parent_frames[..n];
+    let forces = &data.f[..n];
+    let tau = &mut tau[..n];
+    let mut carried = Force::zero();
+    for i in (0..n).rev() {
+        let f = forces[i] + carried;
+        tau[i] = project(joints[i].joint_type, &f);
+        carried = frames[i].act_force(&f);
     }
 }
