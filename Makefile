@@ -42,6 +42,7 @@ bench: build
 	$(BIN)/python bench/run.py
 	$(BIN)/python bench/ik_bench.py
 	cargo run -p armlab-core --release -q --example timing
+	cargo bench -p armlab-core --bench core -- --warm-up-time 1 --measurement-time 2 --noplot
 
 lint: build
 	cargo fmt --all --check

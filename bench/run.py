@@ -135,7 +135,8 @@ def kinematics_cases(name: str, quick: bool) -> list[Case]:
 
 
 def dynamics_cases(name: str, quick: bool) -> list[Case]:
-    """RNEA, M, g and ABA against Pinocchio (same URDF), single calls and a batch."""
+    """RNEA, M, g and ABA against Pinocchio (same URDF): single calls, and batches of RNEA and ABA
+    against Pinocchio's rneaInParallel/abaInParallel and a Python loop of its single calls."""
     import pinocchio as pin
 
     robot = armlab.load(name)
@@ -178,13 +179,50 @@ def dynamics_cases(name: str, quick: bool) -> list[Case]:
     size = 10_000 if quick else 100_000
     qs = robot.random_q(size, seed=6)
     qds, qdds = rng.uniform(-1, 1, qs.shape), rng.uniform(-1, 1, qs.shape)
-    c = Case(name, f"RNEA, batch of {size:,}", size, 1)
-    c.add("armlab", lambda: robot.rnea(qs, qds, qdds))
-    c.add(
-        "pinocchio loop", lambda: [pin.rnea(model, data, a, b, d) for a, b, d in zip(qs, qds, qdds)]
-    )
-    cases.append(c)
+    # Pinocchio's own batch path: OpenMP over a pool of Model/Data, states as the columns of
+    # (nq, N) arrays (the transposes of armlab's (N, n) C-order arrays are such arrays, no copy),
+    # writing into a ready (n, N) output; as many threads as armlab's rayon pool.
+    threads = armlab_threads()
+    pool = pin.ModelPool(model, threads)
+    out = np.empty((robot.n, size), order="F")
+
+    def pin_par(fn, n_threads=threads):  # qdds is the acceleration for RNEA, the torque for ABA
+        return lambda: fn(n_threads, pool, qs.T, qds.T, qdds.T, out)
+
+    rnea_par, aba_par = pin_par(pin.rneaInParallel), pin_par(pin.abaInParallel)
+    rnea_par()
+    agree(f"{name} batch RNEA rneaInParallel", robot.rnea(qs, qds, qdds), out.T, 1e-9)
+    aba_par()
+    # qdd = M^-1 (...) reaches 1e4 on the PUMA's light wrist: compare relative to max(1, |qdd|)
+    ref = robot.forward_dynamics(qs, qds, qdds)
+    scale = np.maximum(1.0, np.abs(ref))
+    agree(f"{name} batch ABA abaInParallel", ref / scale, out.T / scale, 1e-8)
+    for what, ours, par, fn, one in (
+        ("RNEA", robot.rnea, rnea_par, pin.rneaInParallel, pin.rnea),
+        ("ABA", robot.forward_dynamics, aba_par, pin.abaInParallel, pin.aba),
+    ):
+        c = Case(name, f"{what}, batch of {size:,}", size, 1)
+        c.add("armlab", lambda ours=ours: ours(qs, qds, qdds))
+        c.add(f"pinocchio {fn.__name__}", par)
+        if threads > 1:  # a single-thread figure of the same path (armlab: RAYON_NUM_THREADS=1)
+            c.add(f"pinocchio {fn.__name__} 1 thread", pin_par(fn, 1))
+        c.add(
+            "pinocchio loop",
+            lambda one=one: [one(model, data, a, b, d) for a, b, d in zip(qs, qds, qdds)],
+        )
+        cases.append(c)
     return cases
+
+
+def armlab_threads() -> int:
+    """The size of armlab's thread pool (rayon's default): RAYON_NUM_THREADS if set, else the CPUs
+    this process may run on."""
+    env = os.environ.get("RAYON_NUM_THREADS", "")
+    if env.isdigit() and int(env) > 0:
+        return int(env)
+    if hasattr(os, "sched_getaffinity"):
+        return len(os.sched_getaffinity(0))
+    return os.cpu_count() or 1
 
 
 def _sym(m: np.ndarray) -> np.ndarray:
@@ -323,7 +361,8 @@ def main(argv: list[str] | None = None) -> int:
         cases += simulation_cases(args.quick)
     print(f"armlab benchmarks: {len(cases)} cases, {rounds} rounds each, medians of per-call time")
     print(
-        f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores; {versions()}"
+        f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
+        f"{armlab_threads()} threads for batches; {versions()}"
     )
     rows = []
     for c in cases:
@@ -343,13 +382,15 @@ def main(argv: list[str] | None = None) -> int:
                 )
             )
     width = max(len(r["case"]) for r in rows) + 2
+    ew = max(16, max(len(r["engine"]) for r in rows) + 2)
     print(
-        f"\n{'robot':9}{'case':{width}}{'engine':16}{'median':>12}{'per state':>12}{'armlab/engine':>15}"
+        f"\n{'robot':9}{'case':{width}}{'engine':{ew}}{'median':>12}{'per state':>12}"
+        f"{'armlab/engine':>15}"
     )
     for r in rows:
         ratio = "" if r["engine"] == "armlab" else f"{r['armlab_over_engine']:.3f}"
         print(
-            f"{r['robot']:9}{r['case']:{width}}{r['engine']:16}{_t(r['median_s']):>12}"
+            f"{r['robot']:9}{r['case']:{width}}{r['engine']:{ew}}{_t(r['median_s']):>12}"
             f"{_t(r['per_state_s']):>12}{ratio:>15}"
         )
     args.out.parent.mkdir(parents=True, exist_ok=True)
@@ -359,6 +400,7 @@ def main(argv: list[str] | None = None) -> int:
                 when=time.strftime("%Y-%m-%d %H:%M:%S"),
                 versions=versions(),
                 cpus=os.cpu_count(),
+                threads=armlab_threads(),
                 rounds=rounds,
                 results=rows,
             ),

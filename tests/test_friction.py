@@ -15,7 +15,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import armlab
-from armlab import _core, dynamics
+from armlab import dynamics
 from armlab.errors import ModelError, ParseError
 from oracles.dynamics_oracles import relative_error
 from test_dynamics import derivative, inertial_chains, random_state
@@ -73,7 +73,7 @@ def test_rnea_adds_armature_and_friction(chain):
     robot, ideal, rng = chain
     q, qd, qdd, _ = random_state(robot, rng)
     tau = robot.rnea(q, qd, qdd)
-    rigid = _core.rnea(robot._core, q, qd, qdd, None, friction=False)
+    rigid = robot._core.rnea(q, qd, qdd, None, friction=False)
     np.testing.assert_array_equal(rigid, ideal.rnea(q, qd, qdd))
     want = rigid + robot.armature * qdd + friction(robot, qd)
     assert relative_error(tau, want) <= 1e-12

@@ -94,7 +94,7 @@ def forward_dynamics_crba(robot: Any, q: Any, qd: Any, tau: Any, f_tool: Any = N
     with :func:`forward_dynamics` to rounding; it exists as an independent check."""
     if not robot.has_inertia:
         raise robot._no_inertia()
-    return robot._dynamics_core.forward_dynamics_crba(robot._core, q, qd, tau, f_tool)
+    return robot._core.forward_dynamics_crba(q, qd, tau, f_tool)
 
 
 def inverse_mass_matrix(robot: Any, q: Any) -> np.ndarray:

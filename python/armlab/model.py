@@ -308,6 +308,11 @@ class Robot:
         self.fk = self._core.fk
         self.fk_all = self._core.fk_all
         self.jacobian = self._core.jacobian
+        # So do the dynamics calls, when the robot has inertial parameters (without, the methods of
+        # the class raise ModelError).
+        if self.has_inertia:
+            for name in self._DYNAMICS_CALLS:
+                setattr(self, name, getattr(self._core, name))
 
     # ------------------------------------------------------------------ construction
 
@@ -723,7 +728,17 @@ class Robot:
     # input of shape (n,) or (N, n) and runs batches in parallel without the GIL. The equation of
     # motion is tau = M(q) qdd + C(q, qd) qd + g(q) - J(q)^T f_tool (see armlab.dynamics).
 
-    from . import _core as _dynamics_core
+    _DYNAMICS_CALLS = (
+        "rnea",
+        "mass_matrix",
+        "coriolis",
+        "gravity",
+        "bias",
+        "forward_dynamics",
+        "inverse_mass_matrix",
+        "kinetic_energy",
+        "potential_energy",
+    )
 
     def _no_inertia(self) -> ModelError:
         return ModelError(
@@ -747,7 +762,7 @@ class Robot:
         revolute, N for prismatic joints), shape (n,) or (N, n)."""
         if not self.has_inertia:
             raise self._no_inertia()
-        return self._dynamics_core.rnea(self._core, q, qd, qdd, f_tool, friction=friction)
+        return self._core.rnea(q, qd, qdd, f_tool, friction=friction)
 
     def mass_matrix(self, q: Any) -> np.ndarray:
         """Joint-space mass matrix ``M(q)`` by the composite-rigid-body algorithm (Featherstone
@@ -755,7 +770,7 @@ class Robot:
         shape (N, n). Units kg, kg m or kg m^2 by joint pair."""
         if not self.has_inertia:
             raise self._no_inertia()
-        return self._dynamics_core.mass_matrix(self._core, q)
+        return self._core.mass_matrix(q)
 
     def coriolis(self, q: Any, qd: Any) -> np.ndarray:
         """Coriolis matrix ``C(q, qd)``, consistent with the Christoffel symbols of ``M`` (so
@@ -763,21 +778,21 @@ class Robot:
         centrifugal torque. Shape (n, n), or (N, n, n) for a batch."""
         if not self.has_inertia:
             raise self._no_inertia()
-        return self._dynamics_core.coriolis(self._core, q, qd)
+        return self._core.coriolis(q, qd)
 
     def gravity(self, q: Any) -> np.ndarray:
         """Gravity torque ``g(q)``: the joint torques (N m) and forces (N) that hold the arm still
         against ``gravity_vector``, ``rnea(q, 0, 0)``. Shape (n,), or (N, n) for a batch."""
         if not self.has_inertia:
             raise self._no_inertia()
-        return self._dynamics_core.gravity(self._core, q)
+        return self._core.gravity(q)
 
     def bias(self, q: Any, qd: Any) -> np.ndarray:
         """Bias torque ``C(q, qd) qd + g(q)`` = ``rnea(q, qd, 0)`` (N m, N). Shape (n,), or (N, n)
         for a batch."""
         if not self.has_inertia:
             raise self._no_inertia()
-        return self._dynamics_core.bias(self._core, q, qd)
+        return self._core.bias(q, qd)
 
     def forward_dynamics(self, q: Any, qd: Any, tau: Any, f_tool: Any = None) -> np.ndarray:
         """Forward dynamics by the articulated-body algorithm (Featherstone 2008, Table 7.1), which
@@ -786,20 +801,20 @@ class Robot:
         Returns shape (n,) or (N, n)."""
         if not self.has_inertia:
             raise self._no_inertia()
-        return self._dynamics_core.forward_dynamics(self._core, q, qd, tau, f_tool)
+        return self._core.forward_dynamics(q, qd, tau, f_tool)
 
     def inverse_mass_matrix(self, q: Any) -> np.ndarray:
         """``M(q)^-1`` by a Cholesky factorisation of ``M``: shape (n, n), or (N, n, n). For
         accelerations use :meth:`forward_dynamics` instead."""
         if not self.has_inertia:
             raise self._no_inertia()
-        return self._dynamics_core.inverse_mass_matrix(self._core, q)
+        return self._core.inverse_mass_matrix(q)
 
     def kinetic_energy(self, q: Any, qd: Any) -> float | np.ndarray:
         """Kinetic energy ``1/2 qd^T M(q) qd`` (J): a float, or (N,) for a batch."""
         if not self.has_inertia:
             raise self._no_inertia()
-        return self._dynamics_core.kinetic_energy(self._core, q, qd)
+        return self._core.kinetic_energy(q, qd)
 
     def potential_energy(self, q: Any) -> float | np.ndarray:
         """Gravitational potential energy ``-sum_i m_i gravity_vector . c_i(q)`` (J), with ``c_i`` the
@@ -807,7 +822,7 @@ class Robot:
         ``gravity(q) = dV/dq``. A float, or (N,) for a batch."""
         if not self.has_inertia:
             raise self._no_inertia()
-        return self._dynamics_core.potential_energy(self._core, q)
+        return self._core.potential_energy(q)
 
     # ------------------------------------------------------------------ inverse kinematics
     # (methods that call the core's IK: ik, ik_numeric, ...)

@@ -1,5 +1,6 @@
 //! Rough timings of the core's hot paths on a PRRR-like chain (for profiling; benchmarks with
-//! ratios against peers live in bench/). Run: cargo run -p armlab-core --release --example timing
+//! ratios against peers live in bench/, criterion benchmarks in benches/core.rs). Run:
+//! cargo run -p armlab-core --release --example timing
 use std::time::Instant;
 
 use armlab_core::control::{Derivative, Pd};
@@ -10,117 +11,9 @@ use armlab_core::{
     dynamics, kinematics, Convention, Data, DhRow, Inertial, JointSpec, JointType, ModelBuilder,
 };
 
-type V3 = [f64; 3];
-type M3 = [[f64; 3]; 3];
-
-fn cross(a: V3, b: V3) -> V3 {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-fn add(a: V3, b: V3) -> V3 {
-    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
-}
-fn scale(a: V3, k: f64) -> V3 {
-    [a[0] * k, a[1] * k, a[2] * k]
-}
-fn mul(m: &M3, v: V3) -> V3 {
-    [
-        m[0][0] * v[0] + m[0][1] * v[1] + m[0][2] * v[2],
-        m[1][0] * v[0] + m[1][1] * v[1] + m[1][2] * v[2],
-        m[2][0] * v[0] + m[2][1] * v[1] + m[2][2] * v[2],
-    ]
-}
-fn mul_t(m: &M3, v: V3) -> V3 {
-    [
-        m[0][0] * v[0] + m[1][0] * v[1] + m[2][0] * v[2],
-        m[0][1] * v[0] + m[1][1] * v[1] + m[2][1] * v[2],
-        m[0][2] * v[0] + m[1][2] * v[1] + m[2][2] * v[2],
-    ]
-}
-
-/// One joint of the hand-written reference, in plain arrays.
-struct PlainJoint {
-    prismatic: bool,
-    r0: M3,
-    p0: V3,
-    offset: f64,
-    mass: f64,
-    com: V3,
-    inertia: M3,
-}
-
-/// The plain compiled loop the core is measured against: Craig's (2005, sec. 6.5) recursive
-/// Newton-Euler in joint frames, fixed-size arrays, no library, for chains of up to 8 joints.
-fn plain_rnea(js: &[PlainJoint], g: V3, q: &[f64], qd: &[f64], qdd: &[f64], tau: &mut [f64]) {
-    let n = js.len();
-    let (mut rot, mut pos) = ([[[0.0; 3]; 3]; 8], [[0.0; 3]; 8]);
-    let (mut f, mut nn) = ([[0.0; 3]; 8], [[0.0; 3]; 8]);
-    let (mut w, mut wd, mut vd) = ([0.0; 3], [0.0; 3], scale(g, -1.0));
-    let z = [0.0, 0.0, 1.0];
-    for i in 0..n {
-        let j = &js[i];
-        // R = R0 RotZ(theta) for a revolute joint; p = p0 + R0 z d for a prismatic one
-        let (r, p) = if j.prismatic {
-            (
-                j.r0,
-                add(
-                    j.p0,
-                    scale([j.r0[0][2], j.r0[1][2], j.r0[2][2]], q[i] + j.offset),
-                ),
-            )
-        } else {
-            let (s, c) = (q[i] + j.offset).sin_cos();
-            let mut r = j.r0;
-            for row in r.iter_mut() {
-                let (x, y) = (row[0], row[1]);
-                row[0] = x * c + y * s;
-                row[1] = y * c - x * s;
-            }
-            (r, j.p0)
-        };
-        rot[i] = r;
-        pos[i] = p;
-        // outward: velocities and accelerations in joint frame i
-        let vd_parent = add(vd, add(cross(wd, p), cross(w, cross(w, p))));
-        let (w_in, wd_in) = (mul_t(&r, w), mul_t(&r, wd));
-        vd = mul_t(&r, vd_parent);
-        if j.prismatic {
-            w = w_in;
-            wd = wd_in;
-            vd = add(vd, add(scale(cross(w, z), 2.0 * qd[i]), scale(z, qdd[i])));
-        } else {
-            w = add(w_in, scale(z, qd[i]));
-            wd = add(add(wd_in, scale(cross(w_in, z), qd[i])), scale(z, qdd[i]));
-        }
-        let vc = add(vd, add(cross(wd, j.com), cross(w, cross(w, j.com))));
-        f[i] = scale(vc, j.mass);
-        nn[i] = add(mul(&j.inertia, wd), cross(w, mul(&j.inertia, w)));
-    }
-    // inward: forces and moments, tip to base
-    let (mut fc, mut nc) = ([0.0; 3], [0.0; 3]);
-    for i in (0..n).rev() {
-        let j = &js[i];
-        let (fi, ni) = if i + 1 < n {
-            let (rn, pn) = (&rot[i + 1], pos[i + 1]);
-            let rf = mul(rn, fc);
-            (
-                add(rf, f[i]),
-                add(
-                    add(nn[i], mul(rn, nc)),
-                    add(cross(j.com, f[i]), cross(pn, rf)),
-                ),
-            )
-        } else {
-            (f[i], add(nn[i], cross(j.com, f[i])))
-        };
-        tau[i] = if j.prismatic { fi[2] } else { ni[2] };
-        fc = fi;
-        nc = ni;
-    }
-}
+#[path = "plain/mod.rs"]
+mod plain;
+use plain::{plain_joints, plain_rnea};
 
 fn main() {
     let fr = std::f64::consts::FRAC_PI_2;
@@ -174,31 +67,10 @@ fn main() {
     time("aba", &mut || {
         dynamics::aba(&model, &mut data, &q, &qd, &qd, None, &mut out).unwrap()
     });
-    let plain: Vec<PlainJoint> = model
-        .joints()
-        .iter()
-        .map(|j| PlainJoint {
-            prismatic: j.joint_type == JointType::Prismatic,
-            r0: std::array::from_fn(|a| std::array::from_fn(|b| j.placement.r[(a, b)])),
-            p0: std::array::from_fn(|a| j.placement.p[a]),
-            offset: j.offset,
-            mass: j.body.mass,
-            com: std::array::from_fn(|a| j.body.com[a]),
-            inertia: std::array::from_fn(|a| std::array::from_fn(|b| j.body.inertia[(a, b)])),
-        })
-        .collect();
-    let g = model.gravity();
-    let mut reference = [0.0; 4];
-    plain_rnea(&plain, [g[0], g[1], g[2]], &q, &qd, &qd, &mut reference);
-    dynamics::rnea(&model, &mut data, &q, &qd, &qd, None, &mut out).unwrap();
-    let diff = reference
-        .iter()
-        .zip(&out)
-        .map(|(a, b)| (a - b).abs())
-        .fold(0.0, f64::max);
-    assert!(diff < 1e-9, "plain loop and core disagree by {diff}");
+    plain::assert_agrees(&model, &q, &qd, &qd);
+    let (plain, g) = plain_joints(&model);
     time("rnea, plain hand-written loop", &mut || {
-        plain_rnea(&plain, [g[0], g[1], g[2]], &q, &qd, &qd, &mut out)
+        plain_rnea(&plain, g, &q, &qd, &qd, &mut out)
     });
     let count = 100_000;
     let qs: Vec<f64> = (0..count * 4)

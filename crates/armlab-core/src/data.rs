@@ -73,6 +73,7 @@ impl Data {
     }
 
     /// Checks that this workspace was sized for a model of `model.n()` joints.
+    #[inline]
     pub fn check_fits(&self, model: &Model) -> Result<()> {
         let n = model.n();
         let ok = self.joint_frames.len() == n
@@ -93,12 +94,18 @@ impl Data {
             && self.factor.len() == n * n
             && self.tmp.len() == n;
         if !ok {
-            return Err(Error::DimensionMismatch {
-                what: "data".to_string(),
-                expected: format!("a workspace made by Data::new for a model of {n} joints"),
-                got: format!("a workspace for {} joints", self.joint_frames.len()),
-            });
+            return Err(self.misfit(n));
         }
         Ok(())
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn misfit(&self, n: usize) -> Error {
+        Error::DimensionMismatch {
+            what: "data".to_string(),
+            expected: format!("a workspace made by Data::new for a model of {n} joints"),
+            got: format!("a workspace for {} joints", self.joint_frames.len()),
+        }
     }
 }

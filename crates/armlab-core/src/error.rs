@@ -52,25 +52,49 @@ pub enum Error {
 pub type Result<T> = std::result::Result<T, Error>;
 
 /// Checks that `values` has `expected` entries.
+#[inline]
 pub fn check_len(what: &str, values: &[f64], expected: usize) -> Result<()> {
     if values.len() != expected {
-        return Err(Error::DimensionMismatch {
-            what: what.to_string(),
-            expected: format!("{expected} values"),
-            got: format!("{} values", values.len()),
-        });
+        return Err(len_error(what, values.len(), expected));
     }
     Ok(())
 }
 
+/// The error of [`check_len`] (also for output buffers).
+#[cold]
+#[inline(never)]
+pub(crate) fn len_error(what: &str, got: usize, expected: usize) -> Error {
+    Error::DimensionMismatch {
+        what: what.to_string(),
+        expected: format!("{expected} values"),
+        got: format!("{got} values"),
+    }
+}
+
 /// Checks that every entry of `values` is finite.
+#[inline]
 pub fn check_finite(what: &str, values: &[f64]) -> Result<()> {
-    match values.iter().position(|v| !v.is_finite()) {
-        None => Ok(()),
-        Some(index) => Err(Error::NonFinite {
-            what: what.to_string(),
-            index,
-            value: values[index],
-        }),
+    if all_finite(values) {
+        return Ok(());
+    }
+    Err(finite_error(what, values))
+}
+
+/// Whether every entry is finite, in one branch-free pass (`x - x` is 0 for a finite x, NaN for an
+/// infinite or NaN one).
+#[inline]
+#[allow(clippy::eq_op)]
+pub fn all_finite(values: &[f64]) -> bool {
+    values.iter().fold(0.0, |acc, v| acc + (v - v)) == 0.0
+}
+
+#[cold]
+#[inline(never)]
+fn finite_error(what: &str, values: &[f64]) -> Error {
+    let index = values.iter().position(|v| !v.is_finite()).unwrap_or(0);
+    Error::NonFinite {
+        what: what.to_string(),
+        index,
+        value: values[index],
     }
 }

@@ -102,7 +102,7 @@ impl Se3 {
     /// `self * RotZ(angle)`, computed without a full matrix product.
     #[inline]
     pub fn mul_rot_z(&self, angle: f64) -> Se3 {
-        let (s, c) = angle.sin_cos();
+        let (s, c) = sin_cos(angle);
         let x = self.r.column(0).into_owned();
         let y = self.r.column(1).into_owned();
         let mut r = self.r;
@@ -158,6 +158,60 @@ impl Se3 {
             return None;
         }
         Some(Se3 { r, p })
+    }
+}
+
+/// `(sin x, cos x)` for the joint transforms, within about one ulp of the correctly rounded values
+/// (the fdlibm method: Cody-Waite reduction by pi/2 in three parts, then minimax polynomials on
+/// [-pi/4, pi/4]), about three times cheaper than the libm call. Beyond |x| = 2^19 pi/2, and for
+/// non-finite x, it defers to [`f64::sin_cos`].
+#[inline]
+#[allow(clippy::excessive_precision)] // the coefficients as published
+pub fn sin_cos(x: f64) -> (f64, f64) {
+    // pi/2 = P1 + P2 + P3 + P3T, each of P1..P3 with 33 significant bits (k * Pi exact for |k| < 2^20).
+    const P1: f64 = f64::from_bits(0x3FF9_21FB_5440_0000);
+    const P2: f64 = f64::from_bits(0x3DD0_B461_1A60_0000);
+    const P3: f64 = f64::from_bits(0x3BA3_198A_2E00_0000);
+    const P3T: f64 = f64::from_bits(0x397B_839A_2520_49C1);
+    const S: [f64; 6] = [
+        -1.666_666_666_666_663_243_48e-1,
+        8.333_333_333_322_489_461_24e-3,
+        -1.984_126_982_985_794_931_34e-4,
+        2.755_731_370_707_006_767_89e-6,
+        -2.505_076_025_340_686_341_95e-8,
+        1.589_690_995_211_550_102_21e-10,
+    ];
+    const C: [f64; 6] = [
+        4.166_666_666_666_660_190_37e-2,
+        -1.388_888_888_887_410_957_49e-3,
+        2.480_158_728_947_672_941_78e-5,
+        -2.755_731_435_139_066_330_35e-7,
+        2.087_572_321_298_174_827_90e-9,
+        -1.135_964_755_778_819_482_65e-11,
+    ];
+    if x.is_nan() || x.abs() > 823_550.0 {
+        return x.sin_cos();
+    }
+    let (y, quadrant) = if x.abs() <= std::f64::consts::FRAC_PI_4 {
+        (x, 0)
+    } else {
+        // Round to the nearest integer by adding and removing 1.5 * 2^52 (no libm call).
+        const SHIFT: f64 = 6_755_399_441_055_744.0;
+        let k = (x * std::f64::consts::FRAC_2_PI + SHIFT) - SHIFT;
+        (((x - k * P1) - k * P2) - k * P3 - k * P3T, (k as i64) & 3)
+    };
+    let z = y * y;
+    let sr = S[1] + z * (S[2] + z * (S[3] + z * (S[4] + z * S[5])));
+    let sin = y + z * y * (S[0] + z * sr);
+    let cr = z * (C[0] + z * (C[1] + z * (C[2] + z * (C[3] + z * (C[4] + z * C[5])))));
+    let hz = 0.5 * z;
+    let w = 1.0 - hz;
+    let cos = w + (((1.0 - w) - hz) + z * cr);
+    match quadrant {
+        0 => (sin, cos),
+        1 => (cos, -sin),
+        2 => (-sin, -cos),
+        _ => (-cos, sin),
     }
 }
 
@@ -864,6 +918,39 @@ mod tests {
         let m = Motion::new(Vec3::new(0.1, 0.2, -0.3), Vec3::new(-0.5, 0.4, 0.6));
         let f = ai.mul_motion(&m).to_vec6();
         assert!((f - six * m.to_vec6()).abs().max() < 1e-15);
+    }
+
+    #[test]
+    fn sin_cos_matches_libm() {
+        // Within 2 ulp of 1 (absolute 4.5e-16) of libm's sin and cos, over the reduced range, the
+        // quadrant boundaries, multiples of pi/2 and large arguments up to the fallback and past it.
+        let mut worst: f64 = 0.0;
+        let mut check = |x: f64| {
+            let (s, c) = sin_cos(x);
+            let (s0, c0) = x.sin_cos();
+            worst = worst.max((s - s0).abs()).max((c - c0).abs());
+        };
+        let mut state = 0x2545_f491_4f6c_dd1d_u64;
+        for _ in 0..200_000 {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            let u = (state >> 11) as f64 / (1u64 << 53) as f64;
+            check((u - 0.5) * 20.0);
+            check((u - 0.5) * 2e6);
+        }
+        for k in -1000..=1000 {
+            let m = k as f64 * std::f64::consts::FRAC_PI_2;
+            for d in [-1e-9, -1e-15, 0.0, 1e-15, 1e-9] {
+                check(m + d);
+                check(m * 0.5 + d);
+            }
+        }
+        for x in [0.0, -0.0, 1e-300, 5e-324, 823_549.9, 823_550.1, 1e10, -1e15] {
+            check(x);
+        }
+        assert!(worst <= 4.5e-16, "worst difference {worst}");
+        assert!(sin_cos(f64::NAN).0.is_nan() && sin_cos(f64::INFINITY).1.is_nan());
     }
 
     #[test]

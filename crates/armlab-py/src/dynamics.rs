@@ -1,14 +1,13 @@
 //! Python entry points of the core's dynamics module (conversions and error mapping only).
 //!
-//! Each function takes the compiled model first (`armlab._core.Model`) and joint values of shape
-//! `(n,)` or `(N, n)` (any array-like; see [`joint_values`]). A single state is computed with the
-//! model's own workspace; a batch runs in parallel with the GIL released. The result has shape
-//! `(n,)`, `(n, n)` or a float for one state and `(N, n)`, `(N, n, n)` or `(N,)` for a batch.
+//! Each is a method of the compiled model (`armlab._core.Model`) taking joint values of shape
+//! `(n,)` or `(N, n)` (any array-like; see [`crate::joint_values_held`]). A single state is computed
+//! with the model's own workspace; a batch runs in parallel with the GIL released. The result has
+//! shape `(n,)`, `(n, n)` or a float for one state and `(N, n)`, `(N, n, n)` or `(N,)` for a batch.
 
 use armlab_core::dynamics::{self as dy, batch};
 use armlab_core::{Data, Model};
-use numpy::ndarray::IxDyn;
-use numpy::{PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
+use numpy::{PyArray1, PyArray2, PyArray3, PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 
 use crate::{guard, joint_values_held, raise, JointValues, PyModel};
@@ -80,326 +79,319 @@ fn wrench<'py>(
     Ok(Some(ro))
 }
 
+/// What one state's result is: a float, `(n,)` or `(n, n)`.
+#[derive(Clone, Copy)]
+enum Per {
+    Scalar,
+    Vector(usize),
+    Matrix(usize),
+}
+
 /// Allocates the result, then runs `single` with the model's workspace or `batch` without the GIL.
+/// The array is not zeroed first: `single` and `batch` write every element on success (the core's
+/// algorithms fill their whole output), and on an error the array is dropped unseen.
 fn run<'py>(
     py: Python<'py>,
     model: &PyModel,
     rows: Option<usize>,
-    per_state: &[usize],
+    per: Per,
     single: impl FnOnce(&Model, &mut Data, &mut [f64]) -> armlab_core::Result<()>,
     batch: impl FnOnce(&Model, &mut [f64]) -> armlab_core::Result<()> + Send,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let shape: Vec<usize> = rows.into_iter().chain(per_state.iter().copied()).collect();
-    let out = PyArrayDyn::<f64>::zeros(py, IxDyn(&shape), false);
-    // SAFETY: `out` was just created here and is not shared.
-    let o = unsafe { out.as_slice_mut()? };
-    match rows {
-        None => {
-            model.with_data(|m, d| single(m, d, o))?;
-            if per_state.is_empty() {
-                return Ok(o[0].into_pyobject(py)?.into_any());
-            }
+    // SAFETY (each `new`): uninitialised, every element is written below before Python sees it.
+    let out: Bound<'py, PyAny> = match (rows, per) {
+        (None, Per::Scalar) => {
+            let mut o = [0.0];
+            model.with_data(|m, d| single(m, d, &mut o))?;
+            return Ok(o[0].into_pyobject(py)?.into_any());
         }
+        (None, Per::Vector(n)) => unsafe { PyArray1::<f64>::new(py, [n], false) }.into_any(),
+        (None, Per::Matrix(n)) => unsafe { PyArray2::<f64>::new(py, [n, n], false) }.into_any(),
+        (Some(r), Per::Scalar) => unsafe { PyArray1::<f64>::new(py, [r], false) }.into_any(),
+        (Some(r), Per::Vector(n)) => unsafe { PyArray2::<f64>::new(py, [r, n], false) }.into_any(),
+        (Some(r), Per::Matrix(n)) => {
+            unsafe { PyArray3::<f64>::new(py, [r, n, n], false) }.into_any()
+        }
+    };
+    // SAFETY: `out` was just created here as a C-contiguous float64 array and is not shared.
+    let arr = unsafe { out.cast_unchecked::<PyArrayDyn<f64>>() };
+    let o = unsafe { arr.as_slice_mut()? };
+    match rows {
+        None => model.with_data(|m, d| single(m, d, o))?,
         Some(_) => {
             let m = &model.model;
             py.detach(|| guard(|| batch(m, o)))?;
         }
     }
-    Ok(out.into_any())
+    Ok(out)
 }
 
-/// Inverse dynamics (RNEA): tau (n,) or (N, n) for q, qd, qdd of shape (n,) or (N, n); f_tool
-/// (6,) or (N, 6) is the wrench [f; n] the environment applies to the tool point, base axes.
-/// With `friction` (the default) tau includes the joints' friction and rotor armature; without, it
-/// is the rigid-body torque alone.
-#[pyfunction]
-#[pyo3(signature = (model, q, qd, qdd, f_tool = None, friction = true))]
-fn rnea<'py>(
-    py: Python<'py>,
-    model: &Bound<'py, PyModel>,
-    q: &Bound<'py, PyAny>,
-    qd: &Bound<'py, PyAny>,
-    qdd: &Bound<'py, PyAny>,
-    f_tool: Option<&Bound<'py, PyAny>>,
-    friction: bool,
-) -> PyResult<Bound<'py, PyAny>> {
-    let pm = model.get();
-    let n = pm.model.n();
-    let (q, qd, qdd) = (
-        joint_values_held(py, q, n, "q")?,
-        joint_values_held(py, qd, n, "qd")?,
-        joint_values_held(py, qdd, n, "qdd")?,
-    );
-    let rows = rows_of(&[("q", &q), ("qd", &qd), ("qdd", &qdd)])?;
-    let w = wrench(py, f_tool, rows)?;
-    let (qs, qds, qdds) = (q.slice(), qd.slice(), qdd.slice());
-    let ws = w.as_ref().map(|a| a.as_slice()).transpose()?;
-    run(
-        py,
-        pm,
-        rows,
-        &[n],
-        |m, d, o| {
-            if friction {
-                dy::rnea(m, d, qs, qds, qdds, ws, o)
-            } else {
-                dy::rnea_rigid(m, d, qs, qds, qdds, ws, o)
-            }
-        },
-        |m, o| batch::rnea_batch_with(m, qs, qds, qdds, ws, o, friction),
-    )
-}
-
-/// Forward dynamics (ABA): qdd (n,) or (N, n) for q, qd, tau; f_tool as in `rnea`.
-#[pyfunction]
-#[pyo3(signature = (model, q, qd, tau, f_tool = None))]
-fn forward_dynamics<'py>(
-    py: Python<'py>,
-    model: &Bound<'py, PyModel>,
-    q: &Bound<'py, PyAny>,
-    qd: &Bound<'py, PyAny>,
-    tau: &Bound<'py, PyAny>,
-    f_tool: Option<&Bound<'py, PyAny>>,
-) -> PyResult<Bound<'py, PyAny>> {
-    let pm = model.get();
-    let n = pm.model.n();
-    let (q, qd, tau) = (
-        joint_values_held(py, q, n, "q")?,
-        joint_values_held(py, qd, n, "qd")?,
-        joint_values_held(py, tau, n, "tau")?,
-    );
-    let rows = rows_of(&[("q", &q), ("qd", &qd), ("tau", &tau)])?;
-    let w = wrench(py, f_tool, rows)?;
-    let (qs, qds, taus) = (q.slice(), qd.slice(), tau.slice());
-    let ws = w.as_ref().map(|a| a.as_slice()).transpose()?;
-    run(
-        py,
-        pm,
-        rows,
-        &[n],
-        |m, d, o| dy::aba(m, d, qs, qds, taus, ws, o),
-        |m, o| batch::aba_batch(m, qs, qds, taus, ws, o),
-    )
-}
-
-/// Forward dynamics by the CRBA and a Cholesky solve (one state only): qdd (n,). An independent
-/// route to the same result as `forward_dynamics`.
-#[pyfunction]
-#[pyo3(signature = (model, q, qd, tau, f_tool = None))]
-fn forward_dynamics_crba<'py>(
-    py: Python<'py>,
-    model: &Bound<'py, PyModel>,
-    q: &Bound<'py, PyAny>,
-    qd: &Bound<'py, PyAny>,
-    tau: &Bound<'py, PyAny>,
-    f_tool: Option<&Bound<'py, PyAny>>,
-) -> PyResult<Bound<'py, PyAny>> {
-    let pm = model.get();
-    let n = pm.model.n();
-    let (q, qd, tau) = (
-        joint_values_held(py, q, n, "q")?,
-        joint_values_held(py, qd, n, "qd")?,
-        joint_values_held(py, tau, n, "tau")?,
-    );
-    let rows = rows_of(&[("q", &q), ("qd", &qd), ("tau", &tau)])?;
-    if rows.is_some() {
-        return Err(raise(
-            "ShapeError",
-            format!("forward_dynamics_crba: expected one state of shape ({n},)"),
-        ));
+#[pymethods]
+impl PyModel {
+    /// Inverse dynamics (RNEA): tau (n,) or (N, n) for q, qd, qdd of shape (n,) or (N, n); f_tool
+    /// (6,) or (N, 6) is the wrench [f; n] the environment applies to the tool point, base axes.
+    /// With `friction` (the default) tau includes the joints' friction and rotor armature; without, it
+    /// is the rigid-body torque alone.
+    #[pyo3(signature = (q, qd, qdd, f_tool = None, *, friction = true))]
+    fn rnea<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+        qdd: &Bound<'py, PyAny>,
+        f_tool: Option<&Bound<'py, PyAny>>,
+        friction: bool,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let pm = self;
+        let n = pm.model.n();
+        let (q, qd, qdd) = (
+            joint_values_held(py, q, n, "q")?,
+            joint_values_held(py, qd, n, "qd")?,
+            joint_values_held(py, qdd, n, "qdd")?,
+        );
+        let rows = rows_of(&[("q", &q), ("qd", &qd), ("qdd", &qdd)])?;
+        let w = wrench(py, f_tool, rows)?;
+        let (qs, qds, qdds) = (q.slice(), qd.slice(), qdd.slice());
+        let ws = w.as_ref().map(|a| a.as_slice()).transpose()?;
+        run(
+            py,
+            pm,
+            rows,
+            Per::Vector(n),
+            |m, d, o| {
+                if friction {
+                    dy::rnea(m, d, qs, qds, qdds, ws, o)
+                } else {
+                    dy::rnea_rigid(m, d, qs, qds, qdds, ws, o)
+                }
+            },
+            |m, o| batch::rnea_batch_with(m, qs, qds, qdds, ws, o, friction),
+        )
     }
-    let w = wrench(py, f_tool, rows)?;
-    let (qs, qds, taus) = (q.slice(), qd.slice(), tau.slice());
-    let ws = w.as_ref().map(|a| a.as_slice()).transpose()?;
-    run(
-        py,
-        pm,
-        rows,
-        &[n],
-        |m, d, o| dy::forward_dynamics_crba(m, d, qs, qds, taus, ws, o),
-        |_, _| Ok(()),
-    )
-}
 
-/// Mass matrix M(q) (CRBA): (n, n) or (N, n, n).
-#[pyfunction]
-fn mass_matrix<'py>(
-    py: Python<'py>,
-    model: &Bound<'py, PyModel>,
-    q: &Bound<'py, PyAny>,
-) -> PyResult<Bound<'py, PyAny>> {
-    let pm = model.get();
-    let n = pm.model.n();
-    let q = joint_values_held(py, q, n, "q")?;
-    let qs = q.slice();
-    run(
-        py,
-        pm,
-        q.rows,
-        &[n, n],
-        |m, d, o| dy::mass_matrix(m, d, qs, o),
-        |m, o| batch::mass_matrix_batch(m, qs, o),
-    )
-}
+    /// Forward dynamics (ABA): qdd (n,) or (N, n) for q, qd, tau; f_tool as in `rnea`.
+    #[pyo3(signature = (q, qd, tau, f_tool = None))]
+    fn forward_dynamics<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+        tau: &Bound<'py, PyAny>,
+        f_tool: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let pm = self;
+        let n = pm.model.n();
+        let (q, qd, tau) = (
+            joint_values_held(py, q, n, "q")?,
+            joint_values_held(py, qd, n, "qd")?,
+            joint_values_held(py, tau, n, "tau")?,
+        );
+        let rows = rows_of(&[("q", &q), ("qd", &qd), ("tau", &tau)])?;
+        let w = wrench(py, f_tool, rows)?;
+        let (qs, qds, taus) = (q.slice(), qd.slice(), tau.slice());
+        let ws = w.as_ref().map(|a| a.as_slice()).transpose()?;
+        run(
+            py,
+            pm,
+            rows,
+            Per::Vector(n),
+            |m, d, o| dy::aba(m, d, qs, qds, taus, ws, o),
+            |m, o| batch::aba_batch(m, qs, qds, taus, ws, o),
+        )
+    }
 
-/// Inverse mass matrix M(q)^-1 (Cholesky): (n, n) or (N, n, n).
-#[pyfunction]
-fn inverse_mass_matrix<'py>(
-    py: Python<'py>,
-    model: &Bound<'py, PyModel>,
-    q: &Bound<'py, PyAny>,
-) -> PyResult<Bound<'py, PyAny>> {
-    let pm = model.get();
-    let n = pm.model.n();
-    let q = joint_values_held(py, q, n, "q")?;
-    let qs = q.slice();
-    run(
-        py,
-        pm,
-        q.rows,
-        &[n, n],
-        |m, d, o| dy::inverse_mass_matrix(m, d, qs, o),
-        |m, o| batch::inverse_mass_matrix_batch(m, qs, o),
-    )
-}
+    /// Forward dynamics by the CRBA and a Cholesky solve (one state only): qdd (n,). An independent
+    /// route to the same result as `forward_dynamics`.
+    #[pyo3(signature = (q, qd, tau, f_tool = None))]
+    fn forward_dynamics_crba<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+        tau: &Bound<'py, PyAny>,
+        f_tool: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let pm = self;
+        let n = pm.model.n();
+        let (q, qd, tau) = (
+            joint_values_held(py, q, n, "q")?,
+            joint_values_held(py, qd, n, "qd")?,
+            joint_values_held(py, tau, n, "tau")?,
+        );
+        let rows = rows_of(&[("q", &q), ("qd", &qd), ("tau", &tau)])?;
+        if rows.is_some() {
+            return Err(raise(
+                "ShapeError",
+                format!("forward_dynamics_crba: expected one state of shape ({n},)"),
+            ));
+        }
+        let w = wrench(py, f_tool, rows)?;
+        let (qs, qds, taus) = (q.slice(), qd.slice(), tau.slice());
+        let ws = w.as_ref().map(|a| a.as_slice()).transpose()?;
+        run(
+            py,
+            pm,
+            rows,
+            Per::Vector(n),
+            |m, d, o| dy::forward_dynamics_crba(m, d, qs, qds, taus, ws, o),
+            |_, _| Ok(()),
+        )
+    }
 
-/// Christoffel-consistent Coriolis matrix C(q, qd): (n, n) or (N, n, n).
-#[pyfunction]
-fn coriolis<'py>(
-    py: Python<'py>,
-    model: &Bound<'py, PyModel>,
-    q: &Bound<'py, PyAny>,
-    qd: &Bound<'py, PyAny>,
-) -> PyResult<Bound<'py, PyAny>> {
-    let pm = model.get();
-    let n = pm.model.n();
-    let (q, qd) = (
-        joint_values_held(py, q, n, "q")?,
-        joint_values_held(py, qd, n, "qd")?,
-    );
-    let rows = rows_of(&[("q", &q), ("qd", &qd)])?;
-    let (qs, qds) = (q.slice(), qd.slice());
-    run(
-        py,
-        pm,
-        rows,
-        &[n, n],
-        |m, d, o| dy::coriolis_matrix(m, d, qs, qds, o),
-        |m, o| batch::coriolis_batch(m, qs, qds, o),
-    )
-}
+    /// Mass matrix M(q) (CRBA): (n, n) or (N, n, n).
+    fn mass_matrix<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let pm = self;
+        let n = pm.model.n();
+        let q = joint_values_held(py, q, n, "q")?;
+        let qs = q.slice();
+        run(
+            py,
+            pm,
+            q.rows,
+            Per::Matrix(n),
+            |m, d, o| dy::mass_matrix(m, d, qs, o),
+            |m, o| batch::mass_matrix_batch(m, qs, o),
+        )
+    }
 
-/// Gravity torque g(q): (n,) or (N, n).
-#[pyfunction]
-fn gravity<'py>(
-    py: Python<'py>,
-    model: &Bound<'py, PyModel>,
-    q: &Bound<'py, PyAny>,
-) -> PyResult<Bound<'py, PyAny>> {
-    let pm = model.get();
-    let n = pm.model.n();
-    let q = joint_values_held(py, q, n, "q")?;
-    let qs = q.slice();
-    run(
-        py,
-        pm,
-        q.rows,
-        &[n],
-        |m, d, o| dy::gravity(m, d, qs, o),
-        |m, o| batch::gravity_batch(m, qs, o),
-    )
-}
+    /// Inverse mass matrix M(q)^-1 (Cholesky): (n, n) or (N, n, n).
+    fn inverse_mass_matrix<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let pm = self;
+        let n = pm.model.n();
+        let q = joint_values_held(py, q, n, "q")?;
+        let qs = q.slice();
+        run(
+            py,
+            pm,
+            q.rows,
+            Per::Matrix(n),
+            |m, d, o| dy::inverse_mass_matrix(m, d, qs, o),
+            |m, o| batch::inverse_mass_matrix_batch(m, qs, o),
+        )
+    }
 
-/// Bias C(q, qd) qd + g(q): (n,) or (N, n).
-#[pyfunction]
-fn bias<'py>(
-    py: Python<'py>,
-    model: &Bound<'py, PyModel>,
-    q: &Bound<'py, PyAny>,
-    qd: &Bound<'py, PyAny>,
-) -> PyResult<Bound<'py, PyAny>> {
-    let pm = model.get();
-    let n = pm.model.n();
-    let (q, qd) = (
-        joint_values_held(py, q, n, "q")?,
-        joint_values_held(py, qd, n, "qd")?,
-    );
-    let rows = rows_of(&[("q", &q), ("qd", &qd)])?;
-    let (qs, qds) = (q.slice(), qd.slice());
-    run(
-        py,
-        pm,
-        rows,
-        &[n],
-        |m, d, o| dy::bias(m, d, qs, qds, o),
-        |m, o| batch::bias_batch(m, qs, qds, o),
-    )
-}
+    /// Christoffel-consistent Coriolis matrix C(q, qd): (n, n) or (N, n, n).
+    fn coriolis<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let pm = self;
+        let n = pm.model.n();
+        let (q, qd) = (
+            joint_values_held(py, q, n, "q")?,
+            joint_values_held(py, qd, n, "qd")?,
+        );
+        let rows = rows_of(&[("q", &q), ("qd", &qd)])?;
+        let (qs, qds) = (q.slice(), qd.slice());
+        run(
+            py,
+            pm,
+            rows,
+            Per::Matrix(n),
+            |m, d, o| dy::coriolis_matrix(m, d, qs, qds, o),
+            |m, o| batch::coriolis_batch(m, qs, qds, o),
+        )
+    }
 
-/// Kinetic energy 1/2 qd' M qd (J): a float, or (N,) for a batch.
-#[pyfunction]
-fn kinetic_energy<'py>(
-    py: Python<'py>,
-    model: &Bound<'py, PyModel>,
-    q: &Bound<'py, PyAny>,
-    qd: &Bound<'py, PyAny>,
-) -> PyResult<Bound<'py, PyAny>> {
-    let pm = model.get();
-    let n = pm.model.n();
-    let (q, qd) = (
-        joint_values_held(py, q, n, "q")?,
-        joint_values_held(py, qd, n, "qd")?,
-    );
-    let rows = rows_of(&[("q", &q), ("qd", &qd)])?;
-    let (qs, qds) = (q.slice(), qd.slice());
-    run(
-        py,
-        pm,
-        rows,
-        &[],
-        |m, d, o| {
-            o[0] = dy::kinetic_energy(m, d, qs, qds)?;
-            Ok(())
-        },
-        |m, o| batch::kinetic_energy_batch(m, qs, qds, o),
-    )
-}
+    /// Gravity torque g(q): (n,) or (N, n).
+    fn gravity<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+        let pm = self;
+        let n = pm.model.n();
+        let q = joint_values_held(py, q, n, "q")?;
+        let qs = q.slice();
+        run(
+            py,
+            pm,
+            q.rows,
+            Per::Vector(n),
+            |m, d, o| dy::gravity(m, d, qs, o),
+            |m, o| batch::gravity_batch(m, qs, o),
+        )
+    }
 
-/// Potential energy -sum m_i g . c_i (J): a float, or (N,) for a batch.
-#[pyfunction]
-fn potential_energy<'py>(
-    py: Python<'py>,
-    model: &Bound<'py, PyModel>,
-    q: &Bound<'py, PyAny>,
-) -> PyResult<Bound<'py, PyAny>> {
-    let pm = model.get();
-    let n = pm.model.n();
-    let q = joint_values_held(py, q, n, "q")?;
-    let qs = q.slice();
-    run(
-        py,
-        pm,
-        q.rows,
-        &[],
-        |m, d, o| {
-            o[0] = dy::potential_energy(m, d, qs)?;
-            Ok(())
-        },
-        |m, o| batch::potential_energy_batch(m, qs, o),
-    )
-}
+    /// Bias C(q, qd) qd + g(q): (n,) or (N, n).
+    fn bias<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let pm = self;
+        let n = pm.model.n();
+        let (q, qd) = (
+            joint_values_held(py, q, n, "q")?,
+            joint_values_held(py, qd, n, "qd")?,
+        );
+        let rows = rows_of(&[("q", &q), ("qd", &qd)])?;
+        let (qs, qds) = (q.slice(), qd.slice());
+        run(
+            py,
+            pm,
+            rows,
+            Per::Vector(n),
+            |m, d, o| dy::bias(m, d, qs, qds, o),
+            |m, o| batch::bias_batch(m, qs, qds, o),
+        )
+    }
 
-/// Adds this module's functions to `armlab._core`.
-pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
-    m.add_function(wrap_pyfunction!(rnea, m)?)?;
-    m.add_function(wrap_pyfunction!(forward_dynamics, m)?)?;
-    m.add_function(wrap_pyfunction!(forward_dynamics_crba, m)?)?;
-    m.add_function(wrap_pyfunction!(mass_matrix, m)?)?;
-    m.add_function(wrap_pyfunction!(inverse_mass_matrix, m)?)?;
-    m.add_function(wrap_pyfunction!(coriolis, m)?)?;
-    m.add_function(wrap_pyfunction!(gravity, m)?)?;
-    m.add_function(wrap_pyfunction!(bias, m)?)?;
-    m.add_function(wrap_pyfunction!(kinetic_energy, m)?)?;
-    m.add_function(wrap_pyfunction!(potential_energy, m)?)?;
-    Ok(())
+    /// Kinetic energy 1/2 qd' M qd (J): a float, or (N,) for a batch.
+    fn kinetic_energy<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let pm = self;
+        let n = pm.model.n();
+        let (q, qd) = (
+            joint_values_held(py, q, n, "q")?,
+            joint_values_held(py, qd, n, "qd")?,
+        );
+        let rows = rows_of(&[("q", &q), ("qd", &qd)])?;
+        let (qs, qds) = (q.slice(), qd.slice());
+        run(
+            py,
+            pm,
+            rows,
+            Per::Scalar,
+            |m, d, o| {
+                o[0] = dy::kinetic_energy(m, d, qs, qds)?;
+                Ok(())
+            },
+            |m, o| batch::kinetic_energy_batch(m, qs, qds, o),
+        )
+    }
+
+    /// Potential energy -sum m_i g . c_i (J): a float, or (N,) for a batch.
+    fn potential_energy<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let pm = self;
+        let n = pm.model.n();
+        let q = joint_values_held(py, q, n, "q")?;
+        let qs = q.slice();
+        run(
+            py,
+            pm,
+            q.rows,
+            Per::Scalar,
+            |m, d, o| {
+                o[0] = dy::potential_energy(m, d, qs)?;
+                Ok(())
+            },
+            |m, o| batch::potential_energy_batch(m, qs, o),
+        )
+    }
 }

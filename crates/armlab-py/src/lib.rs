@@ -529,7 +529,6 @@ fn fmt_shape(shape: &[usize]) -> String {
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyModel>()?;
-    dynamics::register(m)?;
     ik::register(m)?;
     simulate::register(m)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;

@@ -270,23 +270,24 @@ fn options(d: &Bound<'_, PyDict>, n: usize) -> PyResult<SimOptions> {
     Ok(o)
 }
 
-fn to_dict<'py>(py: Python<'py>, tr: &Trajectory) -> PyResult<Bound<'py, PyDict>> {
+/// The run as a dict of arrays; the arrays take over the run's buffers (no copy).
+fn to_dict<'py>(py: Python<'py>, tr: Trajectory) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     let rows = tr.t.len();
     let n = tr.n;
-    d.set_item("t", PyArray1::from_slice(py, &tr.t))?;
+    d.set_item("evaluations", tr.evaluations)?;
+    d.set_item("t", PyArray1::from_vec(py, tr.t))?;
     for (key, v) in [
-        ("q", &tr.q),
-        ("qd", &tr.qd),
-        ("qdd", &tr.qdd),
-        ("tau", &tr.tau),
-        ("q_ref", &tr.q_ref),
-        ("qd_ref", &tr.qd_ref),
+        ("q", tr.q),
+        ("qd", tr.qd),
+        ("qdd", tr.qdd),
+        ("tau", tr.tau),
+        ("q_ref", tr.q_ref),
+        ("qd_ref", tr.qd_ref),
     ] {
-        let a = PyArray1::from_slice(py, v).reshape([rows, n])?;
+        let a = PyArray1::from_vec(py, v).reshape([rows, n])?;
         d.set_item(key, a)?;
     }
-    d.set_item("evaluations", tr.evaluations)?;
     Ok(d)
 }
 
@@ -315,7 +316,7 @@ fn simulate<'py>(
     let mut run =
         || guard(|| core_simulate(m, &RigidBody, ctrl.as_mut(), &reference, &q0, &qd0, &o));
     let tr = if is_python { run()? } else { py.detach(run)? };
-    to_dict(py, &tr)
+    to_dict(py, tr)
 }
 
 /// simulate_batch(model, [(controller_spec, reference_spec, q0, qd0[, seed]), ...], options) -> list of
@@ -378,7 +379,7 @@ fn simulate_batch<'py>(
     let out = PyList::empty(py);
     for r in results {
         match r {
-            Ok(tr) => out.append(to_dict(py, &tr)?)?,
+            Ok(tr) => out.append(to_dict(py, tr)?)?,
             Err(e) => out.append(to_py_err(e).into_value(py))?,
         }
     }

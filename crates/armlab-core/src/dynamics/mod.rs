@@ -35,7 +35,7 @@ pub use minv::{forward_dynamics_crba, inverse_mass_matrix};
 pub use rnea::{bias, gravity, rnea, rnea_rigid};
 
 use crate::data::Data;
-use crate::error::{check_finite, check_len, Error, Result};
+use crate::error::{all_finite, check_finite, check_len, len_error, Error, Result};
 use crate::model::{Joint, JointType, Model};
 use crate::spatial::{Force, Motion, Se3, Vec3};
 
@@ -155,6 +155,7 @@ pub(crate) fn tool_wrench_in_last_frame(model: &Model, data: &Data, w: &Force) -
 }
 
 /// Checks the workspace and the joint-space inputs: `n` finite values each.
+#[inline]
 pub(crate) fn check_inputs(model: &Model, data: &Data, inputs: &[(&str, &[f64])]) -> Result<()> {
     data.check_fits(model)?;
     for (what, x) in inputs {
@@ -177,13 +178,10 @@ pub(crate) fn check_wrench(f_tool: Option<&[f64]>) -> Result<Option<Force>> {
 }
 
 /// Checks the length of an output buffer.
+#[inline]
 pub(crate) fn check_out(what: &str, out: &[f64], expected: usize) -> Result<()> {
     if out.len() != expected {
-        return Err(Error::DimensionMismatch {
-            what: what.to_string(),
-            expected: format!("{expected} values"),
-            got: format!("{} values", out.len()),
-        });
+        return Err(len_error(what, out.len(), expected));
     }
     Ok(())
 }
@@ -191,10 +189,16 @@ pub(crate) fn check_out(what: &str, out: &[f64], expected: usize) -> Result<()> 
 /// Turns a non-finite result (an overflow for huge inputs) into an error.
 #[inline]
 pub(crate) fn check_result(what: &str, out: &[f64]) -> Result<()> {
-    if out.iter().all(|v| v.is_finite()) {
+    if all_finite(out) {
         return Ok(());
     }
-    Err(Error::Numerical {
+    Err(result_error(what))
+}
+
+#[cold]
+#[inline(never)]
+fn result_error(what: &str) -> Error {
+    Error::Numerical {
         reason: format!("{what} is not finite (the inputs are too large for double precision)"),
-    })
+    }
 }
