@@ -21,6 +21,7 @@ import statistics
 import sys
 import time
 from collections.abc import Callable
+from functools import partial
 from pathlib import Path
 
 import numpy as np
@@ -56,6 +57,11 @@ class Case:
             fn()
         for _ in range(rounds):
             for name, fn in self.engines.items():
+                if self.calls == 1:
+                    # a long call timed once: run it untimed first, so that the engine before it
+                    # (which may have left the second core idle, and a virtual machine's idle core
+                    # slow to wake) does not count against it
+                    fn()
                 self.samples[name].append(timeit(fn, self.calls))
 
     def medians(self) -> dict[str, float]:
@@ -97,6 +103,9 @@ def kinematics_cases(name: str, quick: bool) -> list[Case]:
     def pin_jac(q=q):
         return pin.computeFrameJacobian(model, data, q, fid, world)
 
+    # single calls go through functools.partial (C-level, no Python frame) for every engine whose
+    # call is one function, so the harness adds the least it can to each
+
     # correctness first (frame 0 of the URDF is armlab's frame 0)
     for qq in robot.random_q(50, seed=2):
         agree(f"{name} FK pin", robot.fk(qq), pin_fk(qq))
@@ -107,13 +116,13 @@ def kinematics_cases(name: str, quick: bool) -> list[Case]:
     single = 2000 if quick else 20000
     cases = []
     c = Case(name, "FK, one call", 1, single)
-    c.add("armlab", lambda: robot.fk(q))
+    c.add("armlab", partial(robot.fk, q))
     c.add("pinocchio", pin_fk)
     c.add("rtb", lambda: ref.fkine(q).A)
     cases.append(c)
     c = Case(name, "Jacobian, one call", 1, single)
-    c.add("armlab", lambda: robot.jacobian(q))
-    c.add("pinocchio", pin_jac)
+    c.add("armlab", partial(robot.jacobian, q))
+    c.add("pinocchio", partial(pin.computeFrameJacobian, model, data, q, fid, world))
     c.add("rtb", lambda: ref.jacob0(q))
     cases.append(c)
 
@@ -162,14 +171,15 @@ def dynamics_cases(name: str, quick: bool) -> list[Case]:
         agree(f"{name} ABA", robot.forward_dynamics(a, b, c), pin.aba(model, data, a, b, c), 1e-8)
     single = 2000 if quick else 20000
     cases = []
+    # one function call each, through functools.partial (C-level, no Python frame)
     for what, ours, theirs in (
-        ("RNEA", lambda: robot.rnea(q, qd, qdd), lambda: pin.rnea(model, data, q, qd, qdd)),
-        ("M (CRBA)", lambda: robot.mass_matrix(q), lambda: pin.crba(model, data, q)),
-        ("g", lambda: robot.gravity(q), lambda: pin.computeGeneralizedGravity(model, data, q)),
+        ("RNEA", partial(robot.rnea, q, qd, qdd), partial(pin.rnea, model, data, q, qd, qdd)),
+        ("M (CRBA)", partial(robot.mass_matrix, q), partial(pin.crba, model, data, q)),
+        ("g", partial(robot.gravity, q), partial(pin.computeGeneralizedGravity, model, data, q)),
         (
             "ABA",
-            lambda: robot.forward_dynamics(q, qd, qdd),
-            lambda: pin.aba(model, data, q, qd, qdd),
+            partial(robot.forward_dynamics, q, qd, qdd),
+            partial(pin.aba, model, data, q, qd, qdd),
         ),
     ):
         c = Case(name, f"{what}, one call", 1, single)
@@ -202,7 +212,11 @@ def dynamics_cases(name: str, quick: bool) -> list[Case]:
         ("ABA", robot.forward_dynamics, aba_par, pin.abaInParallel, pin.aba),
     ):
         c = Case(name, f"{what}, batch of {size:,}", size, 1)
-        c.add("armlab", lambda ours=ours: ours(qs, qds, qdds))
+        # like Pinocchio's parallel calls, armlab writes into a ready output (out=); the row after
+        # it allocates a new array each call (first-touch page faults included)
+        mine = np.empty_like(qs)
+        c.add("armlab", lambda ours=ours, mine=mine: ours(qs, qds, qdds, out=mine))
+        c.add("armlab, new array", lambda ours=ours: ours(qs, qds, qdds))
         c.add(f"pinocchio {fn.__name__}", par)
         if threads > 1:  # a single-thread figure of the same path (armlab: RAYON_NUM_THREADS=1)
             c.add(f"pinocchio {fn.__name__} 1 thread", pin_par(fn, 1))

@@ -627,15 +627,21 @@ class Robot:
 
     # ------------------------------------------------------------------ kinematics
 
-    def fk(self, q: Any) -> np.ndarray:
+    def fk(self, q: Any, *, out: np.ndarray | None = None) -> np.ndarray:
         """Tool pose ``T_0_P``: (4, 4) for ``q`` (n,), (N, 4, 4) for a batch ``q`` (N, n). SI units.
-        Joint limits are not enforced here (see :meth:`check_limits`)."""
-        return self._core.fk(q)
+        Joint limits are not enforced here (see :meth:`check_limits`).
 
-    def fk_all(self, q: Any) -> np.ndarray:
+        ``out``: optionally, a float64 C-contiguous array of the result's shape to write into (and
+        return) instead of a new one, e.g. to reuse one buffer across calls of a batch."""
+        return self._core.fk(q, out=out)
+
+    def fk_all(self, q: Any, *, out: np.ndarray | None = None) -> np.ndarray:
         """Every frame: (n + 2, 4, 4) = ``T_0_0`` (identity), ``T_0_1`` .. ``T_0_n`` (the link frames of the
-        model's convention) and the tool ``T_0_P``; (N, n + 2, 4, 4) for a batch."""
-        return self._core.fk_all(q)
+        model's convention) and the tool ``T_0_P``; (N, n + 2, 4, 4) for a batch.
+
+        ``out``: optionally, a float64 C-contiguous array of the result's shape to write into (and
+        return) instead of a new one, e.g. to reuse one buffer across calls of a batch."""
+        return self._core.fk_all(q, out=out)
 
     def link_poses(self, q: Any) -> np.ndarray:
         """Poses ``T_0_i`` of the link frames i = 1..n: (n, 4, 4), or (N, n, 4, 4) for a batch."""
@@ -649,12 +655,15 @@ class Robot:
         """Tool pose in the world frame, ``base @ T_0_P``: (4, 4) or (N, 4, 4)."""
         return self.base @ self.fk(q)
 
-    def jacobian(self, q: Any, frame: str = "base") -> np.ndarray:
+    def jacobian(self, q: Any, frame: str = "base", *, out: np.ndarray | None = None) -> np.ndarray:
         """Geometric Jacobian of the tool point, linear rows first: ``[v_P; w] = J qd``.
 
         ``frame="base"``: axes of frame 0 (Corke's ``jacob0``); ``frame="tool"``: axes of the tool frame
-        (``jacobe``). Shape (6, n), or (N, 6, n) for a batch. Units: m/rad or 1 (prismatic rows)."""
-        return self._core.jacobian(q, frame)
+        (``jacobe``). Shape (6, n), or (N, 6, n) for a batch. Units: m/rad or 1 (prismatic rows).
+
+        ``out``: optionally, a float64 C-contiguous array of the result's shape to write into (and
+        return) instead of a new one, e.g. to reuse one buffer across calls of a batch."""
+        return self._core.jacobian(q, frame, out=out)
 
     def jacobian_dot(self, q: Any, qd: Any, frame: str = "base") -> np.ndarray:
         """``Jdot(q, qd) @ qd``, shape (6,): the tool's linear (m/s^2) and angular (rad/s^2) acceleration
@@ -748,7 +757,14 @@ class Robot:
         )
 
     def rnea(
-        self, q: Any, qd: Any, qdd: Any, f_tool: Any = None, *, friction: bool = True
+        self,
+        q: Any,
+        qd: Any,
+        qdd: Any,
+        f_tool: Any = None,
+        *,
+        friction: bool = True,
+        out: np.ndarray | None = None,
     ) -> np.ndarray:
         """Inverse dynamics by the recursive Newton-Euler algorithm (Featherstone 2008, Table 5.1):
         ``tau = M(q) qdd + C(q, qd) qd + g(q) - J(q)^T f_tool``, plus the drives' reflected rotor
@@ -759,56 +775,79 @@ class Robot:
         batch (all the same shape). ``f_tool``: optional wrench ``[f; n]`` (N, N m) that the
         environment applies to the tool point P, in base axes with the moment about P, shape (6,)
         or (N, 6); ``J`` is :meth:`jacobian` (base axes, linear rows first). Returns ``tau`` (N m for
-        revolute, N for prismatic joints), shape (n,) or (N, n)."""
+        revolute, N for prismatic joints), shape (n,) or (N, n).
+
+        ``out``: optionally, a float64 C-contiguous array of the result's shape to write into (and
+        return) instead of a new one, e.g. to reuse one buffer across calls of a batch."""
         if not self.has_inertia:
             raise self._no_inertia()
-        return self._core.rnea(q, qd, qdd, f_tool, friction=friction)
+        return self._core.rnea(q, qd, qdd, f_tool, friction=friction, out=out)
 
-    def mass_matrix(self, q: Any) -> np.ndarray:
+    def mass_matrix(self, q: Any, *, out: np.ndarray | None = None) -> np.ndarray:
         """Joint-space mass matrix ``M(q)`` by the composite-rigid-body algorithm (Featherstone
         2008, Table 6.2): symmetric positive definite, shape (n, n), or (N, n, n) for ``q`` of
-        shape (N, n). Units kg, kg m or kg m^2 by joint pair."""
+        shape (N, n). Units kg, kg m or kg m^2 by joint pair.
+
+        ``out``: optionally, a float64 C-contiguous array of the result's shape to write into (and
+        return) instead of a new one, e.g. to reuse one buffer across calls of a batch."""
         if not self.has_inertia:
             raise self._no_inertia()
-        return self._core.mass_matrix(q)
+        return self._core.mass_matrix(q, out=out)
 
-    def coriolis(self, q: Any, qd: Any) -> np.ndarray:
+    def coriolis(self, q: Any, qd: Any, *, out: np.ndarray | None = None) -> np.ndarray:
         """Coriolis matrix ``C(q, qd)``, consistent with the Christoffel symbols of ``M`` (so
         ``Mdot - 2C`` is skew-symmetric; Echeandia and Wensing 2021); ``C @ qd`` is the Coriolis and
-        centrifugal torque. Shape (n, n), or (N, n, n) for a batch."""
+        centrifugal torque. Shape (n, n), or (N, n, n) for a batch.
+
+        ``out``: optionally, a float64 C-contiguous array of the result's shape to write into (and
+        return) instead of a new one, e.g. to reuse one buffer across calls of a batch."""
         if not self.has_inertia:
             raise self._no_inertia()
-        return self._core.coriolis(q, qd)
+        return self._core.coriolis(q, qd, out=out)
 
-    def gravity(self, q: Any) -> np.ndarray:
+    def gravity(self, q: Any, *, out: np.ndarray | None = None) -> np.ndarray:
         """Gravity torque ``g(q)``: the joint torques (N m) and forces (N) that hold the arm still
-        against ``gravity_vector``, ``rnea(q, 0, 0)``. Shape (n,), or (N, n) for a batch."""
+        against ``gravity_vector``, ``rnea(q, 0, 0)``. Shape (n,), or (N, n) for a batch.
+
+        ``out``: optionally, a float64 C-contiguous array of the result's shape to write into (and
+        return) instead of a new one, e.g. to reuse one buffer across calls of a batch."""
         if not self.has_inertia:
             raise self._no_inertia()
-        return self._core.gravity(q)
+        return self._core.gravity(q, out=out)
 
-    def bias(self, q: Any, qd: Any) -> np.ndarray:
+    def bias(self, q: Any, qd: Any, *, out: np.ndarray | None = None) -> np.ndarray:
         """Bias torque ``C(q, qd) qd + g(q)`` = ``rnea(q, qd, 0)`` (N m, N). Shape (n,), or (N, n)
-        for a batch."""
+        for a batch.
+
+        ``out``: optionally, a float64 C-contiguous array of the result's shape to write into (and
+        return) instead of a new one, e.g. to reuse one buffer across calls of a batch."""
         if not self.has_inertia:
             raise self._no_inertia()
-        return self._core.bias(q, qd)
+        return self._core.bias(q, qd, out=out)
 
-    def forward_dynamics(self, q: Any, qd: Any, tau: Any, f_tool: Any = None) -> np.ndarray:
+    def forward_dynamics(
+        self, q: Any, qd: Any, tau: Any, f_tool: Any = None, *, out: np.ndarray | None = None
+    ) -> np.ndarray:
         """Forward dynamics by the articulated-body algorithm (Featherstone 2008, Table 7.1), which
         never forms or inverts ``M``: ``qdd = M^-1 (tau - C qd - g + J^T f_tool)`` (m/s^2,
         rad/s^2). ``q``, ``qd``, ``tau`` of shape (n,) or (N, n); ``f_tool`` as in :meth:`rnea`.
-        Returns shape (n,) or (N, n)."""
-        if not self.has_inertia:
-            raise self._no_inertia()
-        return self._core.forward_dynamics(q, qd, tau, f_tool)
+        Returns shape (n,) or (N, n).
 
-    def inverse_mass_matrix(self, q: Any) -> np.ndarray:
-        """``M(q)^-1`` by a Cholesky factorisation of ``M``: shape (n, n), or (N, n, n). For
-        accelerations use :meth:`forward_dynamics` instead."""
+        ``out``: optionally, a float64 C-contiguous array of the result's shape to write into (and
+        return) instead of a new one, e.g. to reuse one buffer across calls of a batch."""
         if not self.has_inertia:
             raise self._no_inertia()
-        return self._core.inverse_mass_matrix(q)
+        return self._core.forward_dynamics(q, qd, tau, f_tool, out=out)
+
+    def inverse_mass_matrix(self, q: Any, *, out: np.ndarray | None = None) -> np.ndarray:
+        """``M(q)^-1`` by a Cholesky factorisation of ``M``: shape (n, n), or (N, n, n). For
+        accelerations use :meth:`forward_dynamics` instead.
+
+        ``out``: optionally, a float64 C-contiguous array of the result's shape to write into (and
+        return) instead of a new one, e.g. to reuse one buffer across calls of a batch."""
+        if not self.has_inertia:
+            raise self._no_inertia()
+        return self._core.inverse_mass_matrix(q, out=out)
 
     def kinetic_energy(self, q: Any, qd: Any) -> float | np.ndarray:
         """Kinetic energy ``1/2 qd^T M(q) qd`` (J): a float, or (N,) for a batch."""

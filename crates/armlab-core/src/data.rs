@@ -33,6 +33,11 @@ pub struct Data {
     pub spatial: Vec<SpatialMatrix>,
     /// Articulated-body inertias `I^A_i` of the ABA, in 3x3 blocks.
     pub abi: Vec<ArticulatedInertia>,
+    /// The rank-one terms `y_k` of the ABA's low-rank articulated inertias, and their weights
+    /// `1 / D_k`.
+    pub terms: Vec<Force>,
+    /// See `terms`.
+    pub weights: Vec<f64>,
     /// `U_i = I^A_i S_i` of the ABA.
     pub u: Vec<Force>,
     /// `D_i = S_i^T U_i` of the ABA.
@@ -63,6 +68,8 @@ impl Data {
             inertia: vec![RigidInertia::zero(); n],
             spatial: vec![SpatialMatrix::zero(); n],
             abi: vec![ArticulatedInertia::default(); n],
+            terms: vec![Force::zero(); n],
+            weights: vec![0.0; n],
             u: vec![Force::zero(); n],
             d: vec![0.0; n],
             u_scalar: vec![0.0; n],
@@ -87,6 +94,8 @@ impl Data {
             && self.inertia.len() == n
             && self.spatial.len() == n
             && self.abi.len() == n
+            && self.terms.len() == n
+            && self.weights.len() == n
             && self.u.len() == n
             && self.d.len() == n
             && self.u_scalar.len() == n

@@ -180,12 +180,14 @@ where
     } else {
         qs.par_chunks(CHUNK * n)
             .zip(out.par_chunks_mut(CHUNK * out_stride))
-            .for_each(|(qc, oc)| {
-                let mut data = Data::new(model);
-                for (q, o) in qc.chunks_exact(n).zip(oc.chunks_exact_mut(out_stride)) {
-                    f(&mut data, q, o);
-                }
-            });
+            .for_each_init(
+                || Data::new(model),
+                |data, (qc, oc)| {
+                    for (q, o) in qc.chunks_exact(n).zip(oc.chunks_exact_mut(out_stride)) {
+                        f(data, q, o);
+                    }
+                },
+            );
     }
 }
 

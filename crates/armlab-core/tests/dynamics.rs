@@ -135,7 +135,12 @@ impl Case {
 }
 
 fn case_strategy() -> impl Strategy<Value = Case> {
-    (1usize..8).prop_flat_map(|n| {
+    case_strategy_in(1..8)
+}
+
+/// Random chains with a joint count in `joints`.
+fn case_strategy_in(joints: std::ops::Range<usize>) -> impl Strategy<Value = Case> {
+    joints.prop_flat_map(|n| {
         (
             prop::collection::vec(row_strategy(), n),
             prop::collection::vec(body_strategy(), n),
@@ -333,6 +338,25 @@ proptest! {
                 let arm = if i == k { drives[i].armature() } else { 0.0 };
                 prop_assert!((m[i * n + k] - m0[i * n + k] - arm).abs() < 1e-12 * scale(&m));
             }
+        }
+    }
+
+    /// Long chains (past the ABA's low-rank form, which serves up to 12 joints): ABA(q, qd,
+    /// RNEA(q, qd, qdd)) = qdd, and ABA agrees with the CRBA route.
+    #[test]
+    fn aba_inverts_rnea_on_long_chains(c in case_strategy_in(13..17)) {
+        let model = c.model();
+        let n = model.n();
+        let kappa = condition(&mass(&model, &c.q), n);
+        for f in [None, Some(&c.wrench[..])] {
+            let tau = rnea(&model, &c.q, &c.qd, &c.x, f);
+            let qdd = aba(&model, &c.q, &c.qd, &tau, f);
+            let tol = 1e-10 * kappa.max(1.0) * scale(&c.x);
+            prop_assert!(max_diff(&qdd, &c.x) < tol, "{} >= {tol}", max_diff(&qdd, &c.x));
+            let mut d = Data::new(&model);
+            let mut qdd2 = vec![0.0; n];
+            dyn_::forward_dynamics_crba(&model, &mut d, &c.q, &c.qd, &tau, f, &mut qdd2).unwrap();
+            prop_assert!(max_diff(&qdd, &qdd2) < tol);
         }
     }
 

@@ -7,10 +7,10 @@
 
 use armlab_core::dynamics::{self as dy, batch};
 use armlab_core::{Data, Model};
-use numpy::{PyArray1, PyArray2, PyArray3, PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
+use numpy::{PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 
-use crate::{guard, joint_values_held, raise, JointValues, PyModel};
+use crate::{fill, guard, joint_values_held, raise, JointValues, PyModel};
 
 static AS_F64: pyo3::sync::PyOnceLock<Py<PyAny>> = pyo3::sync::PyOnceLock::new();
 
@@ -87,43 +87,45 @@ enum Per {
     Matrix(usize),
 }
 
-/// Allocates the result, then runs `single` with the model's workspace or `batch` without the GIL.
-/// The array is not zeroed first: `single` and `batch` write every element on success (the core's
-/// algorithms fill their whole output), and on an error the array is dropped unseen.
+/// Allocates the result (or takes the caller's `out` array, checked against the expected shape and
+/// the `inputs`; see [`fill`]), then runs `single` with the model's workspace or `batch` without the
+/// GIL. The core's algorithms fill their whole output on success.
+#[allow(clippy::too_many_arguments)]
 fn run<'py>(
     py: Python<'py>,
     model: &PyModel,
     rows: Option<usize>,
     per: Per,
+    out: Option<&Bound<'py, PyAny>>,
+    inputs: &[&[f64]],
     single: impl FnOnce(&Model, &mut Data, &mut [f64]) -> armlab_core::Result<()>,
     batch: impl FnOnce(&Model, &mut [f64]) -> armlab_core::Result<()> + Send,
 ) -> PyResult<Bound<'py, PyAny>> {
-    // SAFETY (each `new`): uninitialised, every element is written below before Python sees it.
-    let out: Bound<'py, PyAny> = match (rows, per) {
+    let (buf, shape): ([usize; 3], usize) = match (rows, per) {
         (None, Per::Scalar) => {
+            if out.is_some_and(|o| !o.is_none()) {
+                return Err(raise(
+                    "ShapeError",
+                    "out: not supported for a single state's scalar result".to_string(),
+                ));
+            }
             let mut o = [0.0];
             model.with_data(|m, d| single(m, d, &mut o))?;
             return Ok(o[0].into_pyobject(py)?.into_any());
         }
-        (None, Per::Vector(n)) => unsafe { PyArray1::<f64>::new(py, [n], false) }.into_any(),
-        (None, Per::Matrix(n)) => unsafe { PyArray2::<f64>::new(py, [n, n], false) }.into_any(),
-        (Some(r), Per::Scalar) => unsafe { PyArray1::<f64>::new(py, [r], false) }.into_any(),
-        (Some(r), Per::Vector(n)) => unsafe { PyArray2::<f64>::new(py, [r, n], false) }.into_any(),
-        (Some(r), Per::Matrix(n)) => {
-            unsafe { PyArray3::<f64>::new(py, [r, n, n], false) }.into_any()
-        }
+        (None, Per::Vector(n)) => ([n, 0, 0], 1),
+        (None, Per::Matrix(n)) => ([n, n, 0], 2),
+        (Some(r), Per::Scalar) => ([r, 0, 0], 1),
+        (Some(r), Per::Vector(n)) => ([r, n, 0], 2),
+        (Some(r), Per::Matrix(n)) => ([r, n, n], 3),
     };
-    // SAFETY: `out` was just created here as a C-contiguous float64 array and is not shared.
-    let arr = unsafe { out.cast_unchecked::<PyArrayDyn<f64>>() };
-    let o = unsafe { arr.as_slice_mut()? };
-    match rows {
-        None => model.with_data(|m, d| single(m, d, o))?,
+    fill(py, &buf[..shape], out, inputs, |o| match rows {
+        None => model.with_data(|m, d| single(m, d, o)),
         Some(_) => {
             let m = &model.model;
-            py.detach(|| guard(|| batch(m, o)))?;
+            py.detach(|| guard(|| batch(m, o)))
         }
-    }
-    Ok(out)
+    })
 }
 
 #[pymethods]
@@ -132,7 +134,8 @@ impl PyModel {
     /// (6,) or (N, 6) is the wrench [f; n] the environment applies to the tool point, base axes.
     /// With `friction` (the default) tau includes the joints' friction and rotor armature; without, it
     /// is the rigid-body torque alone.
-    #[pyo3(signature = (q, qd, qdd, f_tool = None, *, friction = true))]
+    #[pyo3(signature = (q, qd, qdd, f_tool = None, *, friction = true, out = None))]
+    #[allow(clippy::too_many_arguments)]
     fn rnea<'py>(
         &self,
         py: Python<'py>,
@@ -141,6 +144,7 @@ impl PyModel {
         qdd: &Bound<'py, PyAny>,
         f_tool: Option<&Bound<'py, PyAny>>,
         friction: bool,
+        out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let pm = self;
         let n = pm.model.n();
@@ -158,6 +162,8 @@ impl PyModel {
             pm,
             rows,
             Per::Vector(n),
+            out,
+            &[qs, qds, qdds],
             |m, d, o| {
                 if friction {
                     dy::rnea(m, d, qs, qds, qdds, ws, o)
@@ -170,7 +176,7 @@ impl PyModel {
     }
 
     /// Forward dynamics (ABA): qdd (n,) or (N, n) for q, qd, tau; f_tool as in `rnea`.
-    #[pyo3(signature = (q, qd, tau, f_tool = None))]
+    #[pyo3(signature = (q, qd, tau, f_tool = None, *, out = None))]
     fn forward_dynamics<'py>(
         &self,
         py: Python<'py>,
@@ -178,6 +184,7 @@ impl PyModel {
         qd: &Bound<'py, PyAny>,
         tau: &Bound<'py, PyAny>,
         f_tool: Option<&Bound<'py, PyAny>>,
+        out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let pm = self;
         let n = pm.model.n();
@@ -195,6 +202,8 @@ impl PyModel {
             pm,
             rows,
             Per::Vector(n),
+            out,
+            &[qs, qds, taus],
             |m, d, o| dy::aba(m, d, qs, qds, taus, ws, o),
             |m, o| batch::aba_batch(m, qs, qds, taus, ws, o),
         )
@@ -202,7 +211,7 @@ impl PyModel {
 
     /// Forward dynamics by the CRBA and a Cholesky solve (one state only): qdd (n,). An independent
     /// route to the same result as `forward_dynamics`.
-    #[pyo3(signature = (q, qd, tau, f_tool = None))]
+    #[pyo3(signature = (q, qd, tau, f_tool = None, *, out = None))]
     fn forward_dynamics_crba<'py>(
         &self,
         py: Python<'py>,
@@ -210,6 +219,7 @@ impl PyModel {
         qd: &Bound<'py, PyAny>,
         tau: &Bound<'py, PyAny>,
         f_tool: Option<&Bound<'py, PyAny>>,
+        out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let pm = self;
         let n = pm.model.n();
@@ -233,16 +243,20 @@ impl PyModel {
             pm,
             rows,
             Per::Vector(n),
+            out,
+            &[qs, qds, taus],
             |m, d, o| dy::forward_dynamics_crba(m, d, qs, qds, taus, ws, o),
             |_, _| Ok(()),
         )
     }
 
     /// Mass matrix M(q) (CRBA): (n, n) or (N, n, n).
+    #[pyo3(signature = (q, *, out = None))]
     fn mass_matrix<'py>(
         &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
+        out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let pm = self;
         let n = pm.model.n();
@@ -253,16 +267,20 @@ impl PyModel {
             pm,
             q.rows,
             Per::Matrix(n),
+            out,
+            &[qs],
             |m, d, o| dy::mass_matrix(m, d, qs, o),
             |m, o| batch::mass_matrix_batch(m, qs, o),
         )
     }
 
     /// Inverse mass matrix M(q)^-1 (Cholesky): (n, n) or (N, n, n).
+    #[pyo3(signature = (q, *, out = None))]
     fn inverse_mass_matrix<'py>(
         &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
+        out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let pm = self;
         let n = pm.model.n();
@@ -273,17 +291,21 @@ impl PyModel {
             pm,
             q.rows,
             Per::Matrix(n),
+            out,
+            &[qs],
             |m, d, o| dy::inverse_mass_matrix(m, d, qs, o),
             |m, o| batch::inverse_mass_matrix_batch(m, qs, o),
         )
     }
 
     /// Christoffel-consistent Coriolis matrix C(q, qd): (n, n) or (N, n, n).
+    #[pyo3(signature = (q, qd, *, out = None))]
     fn coriolis<'py>(
         &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
         qd: &Bound<'py, PyAny>,
+        out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let pm = self;
         let n = pm.model.n();
@@ -298,13 +320,21 @@ impl PyModel {
             pm,
             rows,
             Per::Matrix(n),
+            out,
+            &[qs, qds],
             |m, d, o| dy::coriolis_matrix(m, d, qs, qds, o),
             |m, o| batch::coriolis_batch(m, qs, qds, o),
         )
     }
 
     /// Gravity torque g(q): (n,) or (N, n).
-    fn gravity<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+    #[pyo3(signature = (q, *, out = None))]
+    fn gravity<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        out: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyAny>> {
         let pm = self;
         let n = pm.model.n();
         let q = joint_values_held(py, q, n, "q")?;
@@ -314,17 +344,21 @@ impl PyModel {
             pm,
             q.rows,
             Per::Vector(n),
+            out,
+            &[qs],
             |m, d, o| dy::gravity(m, d, qs, o),
             |m, o| batch::gravity_batch(m, qs, o),
         )
     }
 
     /// Bias C(q, qd) qd + g(q): (n,) or (N, n).
+    #[pyo3(signature = (q, qd, *, out = None))]
     fn bias<'py>(
         &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
         qd: &Bound<'py, PyAny>,
+        out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let pm = self;
         let n = pm.model.n();
@@ -339,17 +373,21 @@ impl PyModel {
             pm,
             rows,
             Per::Vector(n),
+            out,
+            &[qs, qds],
             |m, d, o| dy::bias(m, d, qs, qds, o),
             |m, o| batch::bias_batch(m, qs, qds, o),
         )
     }
 
     /// Kinetic energy 1/2 qd' M qd (J): a float, or (N,) for a batch.
+    #[pyo3(signature = (q, qd, *, out = None))]
     fn kinetic_energy<'py>(
         &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
         qd: &Bound<'py, PyAny>,
+        out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let pm = self;
         let n = pm.model.n();
@@ -364,6 +402,8 @@ impl PyModel {
             pm,
             rows,
             Per::Scalar,
+            out,
+            &[qs, qds],
             |m, d, o| {
                 o[0] = dy::kinetic_energy(m, d, qs, qds)?;
                 Ok(())
@@ -373,10 +413,12 @@ impl PyModel {
     }
 
     /// Potential energy -sum m_i g . c_i (J): a float, or (N,) for a batch.
+    #[pyo3(signature = (q, *, out = None))]
     fn potential_energy<'py>(
         &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
+        out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let pm = self;
         let n = pm.model.n();
@@ -387,6 +429,8 @@ impl PyModel {
             pm,
             q.rows,
             Per::Scalar,
+            out,
+            &[qs],
             |m, d, o| {
                 o[0] = dy::potential_energy(m, d, qs)?;
                 Ok(())

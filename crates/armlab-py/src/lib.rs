@@ -271,102 +271,85 @@ impl PyModel {
     }
 
     /// Tool pose T_0_P: (4, 4) for q of shape (n,), (N, 4, 4) for (N, n); batches run in parallel
-    /// with the GIL released.
-    fn fk<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+    /// with the GIL released. `out`: an optional float64 C-contiguous array of that shape to write
+    /// into (and return) instead of a new one.
+    #[pyo3(signature = (q, *, out = None))]
+    fn fk<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        out: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyAny>> {
         let n = self.model.n();
         let q = joint_values_held(py, q, n, "q")?;
-        let model = &self.model;
+        let (model, qs) = (&self.model, q.slice());
         match q.rows {
-            None => {
-                // SAFETY: every element is written below before Python sees the array.
-                let out = unsafe { PyArray2::<f64>::new(py, [4, 4], false) };
-                let t = self.with_data(|m, d| {
-                    kin::forward(m, d, q.slice())?;
-                    Ok(kin::tool_pose(m, d))
-                })?;
-                // SAFETY: `out` was just created here and is not shared.
-                t.write_row_major(unsafe { out.as_slice_mut()? });
-                Ok(out.into_any())
-            }
-            Some(rows) => {
-                // SAFETY: uninitialised, but every element is written by the batch below before Python sees it
-                // (on an error the array is dropped unseen); this skips zeroing N x 16 values.
-                let out = unsafe { PyArray3::<f64>::new(py, [rows, 4, 4], false) };
-                // SAFETY: `out` was just created here and is not shared.
-                let o = unsafe { out.as_slice_mut()? };
-                let qs = q.slice();
-                py.detach(|| guard(|| kin::fk_batch(model, qs, o)))?;
-                Ok(out.into_any())
-            }
+            None => fill(py, &[4, 4], out, &[qs], |o| {
+                self.with_data(|m, d| {
+                    kin::forward(m, d, qs)?;
+                    kin::tool_pose(m, d).write_row_major(o);
+                    Ok(())
+                })
+            }),
+            Some(rows) => fill(py, &[rows, 4, 4], out, &[qs], |o| {
+                py.detach(|| guard(|| kin::fk_batch(model, qs, o)))
+            }),
         }
     }
 
-    /// Every frame: (n + 2, 4, 4) = T_0_0 .. T_0_n and the tool T_0_P, or (N, n + 2, 4, 4).
-    fn fk_all<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+    /// Every frame: (n + 2, 4, 4) = T_0_0 .. T_0_n and the tool T_0_P, or (N, n + 2, 4, 4);
+    /// `out` as in `fk`.
+    #[pyo3(signature = (q, *, out = None))]
+    fn fk_all<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        out: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyAny>> {
         let n = self.model.n();
         let q = joint_values_held(py, q, n, "q")?;
-        let model = &self.model;
+        let (model, qs) = (&self.model, q.slice());
         match q.rows {
-            None => {
-                // SAFETY: every element is written below before Python sees the array.
-                let out = unsafe { PyArray3::<f64>::new(py, [n + 2, 4, 4], false) };
-                // SAFETY: `out` was just created here and is not shared.
-                let o = unsafe { out.as_slice_mut()? };
+            None => fill(py, &[n + 2, 4, 4], out, &[qs], |o| {
                 self.with_data(|m, d| {
-                    kin::forward(m, d, q.slice())?;
+                    kin::forward(m, d, qs)?;
                     for (k, blk) in o.chunks_exact_mut(16).enumerate() {
                         kin::frame_pose(m, d, k).write_row_major(blk);
                     }
                     Ok(())
-                })?;
-                Ok(out.into_any())
-            }
-            Some(rows) => {
-                // SAFETY: as in `fk`, every element is written before Python sees the array.
-                let out = unsafe { PyArray4::<f64>::new(py, [rows, n + 2, 4, 4], false) };
-                // SAFETY: `out` was just created here and is not shared.
-                let o = unsafe { out.as_slice_mut()? };
-                let qs = q.slice();
-                py.detach(|| guard(|| kin::fk_all_batch(model, qs, o)))?;
-                Ok(out.into_any())
-            }
+                })
+            }),
+            Some(rows) => fill(py, &[rows, n + 2, 4, 4], out, &[qs], |o| {
+                py.detach(|| guard(|| kin::fk_all_batch(model, qs, o)))
+            }),
         }
     }
 
-    /// Geometric Jacobian (6, n) or (N, 6, n), linear rows first, in "base" or "tool" axes.
-    #[pyo3(signature = (q, frame = "base"))]
+    /// Geometric Jacobian (6, n) or (N, 6, n), linear rows first, in "base" or "tool" axes;
+    /// `out` as in `fk`.
+    #[pyo3(signature = (q, frame = "base", *, out = None))]
     fn jacobian<'py>(
         &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
         frame: &str,
+        out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let frame = parse_frame(frame)?;
         let n = self.model.n();
         let q = joint_values_held(py, q, n, "q")?;
-        let model = &self.model;
+        let (model, qs) = (&self.model, q.slice());
         match q.rows {
-            None => {
-                // SAFETY: every element is written below before Python sees the array.
-                let out = unsafe { PyArray2::<f64>::new(py, [6, n], false) };
-                // SAFETY: `out` was just created here and is not shared.
-                let o = unsafe { out.as_slice_mut()? };
+            None => fill(py, &[6, n], out, &[qs], |o| {
                 self.with_data(|m, d| {
-                    kin::forward(m, d, q.slice())?;
+                    kin::forward(m, d, qs)?;
                     kin::jacobian_into(m, d, frame, o);
                     Ok(())
-                })?;
-                Ok(out.into_any())
-            }
-            Some(rows) => {
-                // SAFETY: as in `fk`, every element is written before Python sees the array.
-                let out = unsafe { PyArray3::<f64>::new(py, [rows, 6, n], false) };
-                // SAFETY: `out` was just created here and is not shared.
-                let o = unsafe { out.as_slice_mut()? };
-                let qs = q.slice();
-                py.detach(|| guard(|| kin::jacobian_batch(model, qs, frame, o)))?;
-                Ok(out.into_any())
-            }
+                })
+            }),
+            Some(rows) => fill(py, &[rows, 6, n], out, &[qs], |o| {
+                py.detach(|| guard(|| kin::jacobian_batch(model, qs, frame, o)))
+            }),
         }
     }
 
@@ -509,6 +492,105 @@ fn joint_values_impl<'py>(
         guard,
         rows,
     })
+}
+
+/// Runs `f` on the result's buffer: the caller's `out` array (checked by [`out_array`]) or a new
+/// uninitialised C-contiguous float64 array of `shape` (1 to 4 dimensions), which `f` must fill
+/// completely on success (on an error the new array is dropped unseen). Returns the array.
+pub(crate) fn fill<'py>(
+    py: Python<'py>,
+    shape: &[usize],
+    out: Option<&Bound<'py, PyAny>>,
+    inputs: &[&[f64]],
+    f: impl FnOnce(&mut [f64]) -> PyResult<()>,
+) -> PyResult<Bound<'py, PyAny>> {
+    if let Some(obj) = out.filter(|o| !o.is_none()) {
+        let mut rw = out_array(obj, shape, inputs)?;
+        let o = rw.as_slice_mut().map_err(|_| {
+            raise(
+                "ShapeError",
+                "out: expected a C-contiguous array".to_string(),
+            )
+        })?;
+        f(o)?;
+        drop(rw);
+        return Ok(obj.clone());
+    }
+    // SAFETY (each `new`): uninitialised; `f` writes every element before Python can see it.
+    let arr: Bound<'py, PyAny> = match *shape {
+        [a] => unsafe { PyArray1::<f64>::new(py, [a], false) }.into_any(),
+        [a, b] => unsafe { PyArray2::<f64>::new(py, [a, b], false) }.into_any(),
+        [a, b, c] => unsafe { PyArray3::<f64>::new(py, [a, b, c], false) }.into_any(),
+        [a, b, c, d] => unsafe { PyArray4::<f64>::new(py, [a, b, c, d], false) }.into_any(),
+        _ => unsafe { numpy::PyArrayDyn::<f64>::new(py, shape, false) }.into_any(),
+    };
+    // SAFETY: just created here as a C-contiguous float64 array, not shared.
+    let view = unsafe { arr.cast_unchecked::<numpy::PyArrayDyn<f64>>() };
+    f(unsafe { view.as_slice_mut()? })?;
+    Ok(arr)
+}
+
+/// A caller's `out=` array, checked: float64, C-contiguous, writeable, of shape `shape`, and sharing
+/// no memory with the `inputs` (read while it is written). Returns a tracked writeable borrow.
+pub(crate) fn out_array<'py>(
+    obj: &Bound<'py, PyAny>,
+    shape: &[usize],
+    inputs: &[&[f64]],
+) -> PyResult<numpy::PyReadwriteArrayDyn<'py, f64>> {
+    let arr = obj.cast::<numpy::PyArrayDyn<f64>>().map_err(|_| {
+        raise(
+            "ShapeError",
+            format!(
+                "out: expected a float64 numpy array of shape {}",
+                fmt_shape(shape)
+            ),
+        )
+    })?;
+    if arr.shape() != shape || !arr.is_c_contiguous() {
+        return Err(raise(
+            "ShapeError",
+            format!(
+                "out: expected a C-contiguous float64 array of shape {}, got shape {}{}",
+                fmt_shape(shape),
+                fmt_shape(arr.shape()),
+                if arr.is_c_contiguous() {
+                    ""
+                } else {
+                    " (not C-contiguous)"
+                }
+            ),
+        ));
+    }
+    let rw = arr.try_readwrite().map_err(|_| {
+        raise(
+            "ShapeError",
+            "out: the array is not writeable, or is also being read (is it one of the inputs?)"
+                .to_string(),
+        )
+    })?;
+    let o = rw.as_slice().map_err(|_| {
+        raise(
+            "ShapeError",
+            "out: expected a C-contiguous array".to_string(),
+        )
+    })?;
+    let (lo, hi) = (
+        o.as_ptr() as usize,
+        o.as_ptr() as usize + std::mem::size_of_val(o),
+    );
+    for x in inputs {
+        let (a, b) = (
+            x.as_ptr() as usize,
+            x.as_ptr() as usize + std::mem::size_of_val(*x),
+        );
+        if a < hi && lo < b {
+            return Err(raise(
+                "ShapeError",
+                "out: the array shares memory with an input; pass a separate array".to_string(),
+            ));
+        }
+    }
+    Ok(rw)
 }
 
 fn fmt_shape(shape: &[usize]) -> String {

@@ -20,11 +20,12 @@
 use crate::data::Data;
 use crate::error::{Error, Result};
 use crate::model::{JointType, Model};
-use crate::spatial::{ArticulatedInertia, Force, Motion};
+use crate::spatial::{ArticulatedInertia, Force, Motion, RigidInertia};
 
 use super::{
     add_subspace, check_inputs, check_out, check_result, check_wrench, cross_subspace,
-    gravity_acceleration, place_parent_frames, project, tool_wrench_in_last_frame,
+    gravity_acceleration, inertia_times_subspace, place_parent_frames, project,
+    tool_wrench_in_last_frame,
 };
 
 /// Joint accelerations `qdd` (m/s^2 or rad/s^2) into `qdd` (`n` values) for torques `tau` (N or N m)
@@ -60,15 +61,13 @@ pub(crate) fn aba_unchecked(
     let n = model.n();
     let joints = &model.joints()[..n];
     let inertias = &model.body_inertias()[..n];
-    let armatures = &model.armatures()[..n];
-    let ideal = model.ideal_drives();
     place_parent_frames(model, data, q);
     let (qd, tau, qdd) = (&qd[..n], &tau[..n], &mut qdd[..n]);
     // Pass 1: velocities, velocity-product accelerations c_i (in data.a) and bias forces p^A_i
-    // (in data.f); articulated inertias start as the rigid ones.
+    // (in data.f).
     {
         let frames = &data.parent_frames[..n];
-        let (cs, ps, ias) = (&mut data.a[..n], &mut data.f[..n], &mut data.abi[..n]);
+        let (cs, ps) = (&mut data.a[..n], &mut data.f[..n]);
         let mut v = Motion::zero();
         for i in 0..n {
             let jt = joints[i].joint_type;
@@ -77,14 +76,51 @@ pub(crate) fn aba_unchecked(
             cs[i] = cross_subspace(&v, jt, qd[i]);
             add_subspace(&mut v, jt, qd[i]);
             ps[i] = v.cross_force(&inertias[i].mul_motion(&v));
-            ias[i] = ArticulatedInertia::from_rigid(&inertias[i]);
         }
     }
     if let Some(w) = f_tool {
-        let fw = tool_wrench_in_last_frame(model, data, w);
+        let fw = tool_wrench_in_last_frame(model, &data.parent_frames, w);
         data.f[n - 1] -= fw;
     }
     // Pass 2: articulated-body inertias and bias forces, tip to base.
+    if n <= LOW_RANK_MAX {
+        articulate_low_rank(model, data, qd, tau)?;
+    } else {
+        articulate_blocks(model, data, qd, tau)?;
+    }
+    // Pass 3: accelerations, base to tip.
+    let frames = &data.parent_frames[..n];
+    let (cs, us, ds, uss) = (
+        &data.a[..n],
+        &data.u[..n],
+        &data.d[..n],
+        &data.u_scalar[..n],
+    );
+    let mut a = gravity_acceleration(model);
+    for i in 0..n {
+        let a_prime = frames[i].inv_act_motion(&a) + cs[i];
+        let qdd_i = (uss[i] - a_prime.dot(&us[i])) / ds[i];
+        qdd[i] = qdd_i;
+        a = a_prime;
+        add_subspace(&mut a, joints[i].joint_type, qdd_i);
+    }
+    Ok(())
+}
+
+/// Chains up to this long keep the articulated inertias in low-rank form ([`articulate_low_rank`]);
+/// longer ones as 6x6 blocks ([`articulate_blocks`]), whose cost per joint does not grow with n.
+const LOW_RANK_MAX: usize = 12;
+
+/// Pass 2 with each `I^A_i` a 6x6 matrix in 3x3 blocks, moved to the parent by a congruence
+/// ([`crate::spatial::Se3::act_articulated`]). Fills `data.u`, `data.d`, `data.u_scalar`.
+fn articulate_blocks(model: &Model, data: &mut Data, qd: &[f64], tau: &[f64]) -> Result<()> {
+    let n = model.n();
+    let joints = &model.joints()[..n];
+    let armatures = &model.armatures()[..n];
+    let ideal = model.ideal_drives();
+    for (ia, inertia) in data.abi[..n].iter_mut().zip(model.body_inertias()) {
+        *ia = ArticulatedInertia::from_rigid(inertia);
+    }
     {
         let frames = &data.parent_frames[..n];
         let (cs, ps, ias) = (&data.a[..n], &mut data.f[..n], &mut data.abi[..n]);
@@ -131,21 +167,80 @@ pub(crate) fn aba_unchecked(
             }
         }
     }
-    // Pass 3: accelerations, base to tip.
+    Ok(())
+}
+
+/// Pass 2 with each articulated inertia kept as a rigid composite minus rank-one terms,
+/// `I^A_i = I^c_i - sum_k y_k y_k^T / D_k`: in a chain, `I^A_i = I_i + λX*(I^A_{i+1} -
+/// U_{i+1} U_{i+1}^T / D_{i+1}) X^-1`, so moving it to the parent frame needs only one rigid-body
+/// inertia transform and one force transform per term (24 products), not a 6x6 congruence. The
+/// terms grow by one a joint; for the short chains it is used on this is the cheaper form.
+/// Fills `data.u`, `data.d`, `data.u_scalar` as [`articulate_blocks`] does.
+fn articulate_low_rank(model: &Model, data: &mut Data, qd: &[f64], tau: &[f64]) -> Result<()> {
+    let n = model.n();
+    let joints = &model.joints()[..n];
+    let inertias = &model.body_inertias()[..n];
+    let armatures = &model.armatures()[..n];
+    let ideal = model.ideal_drives();
     let frames = &data.parent_frames[..n];
-    let (cs, us, ds, uss) = (
-        &data.a[..n],
-        &data.u[..n],
-        &data.d[..n],
-        &data.u_scalar[..n],
-    );
-    let mut a = gravity_acceleration(model);
-    for i in 0..n {
-        let a_prime = frames[i].inv_act_motion(&a) + cs[i];
-        let qdd_i = (uss[i] - a_prime.dot(&us[i])) / ds[i];
-        qdd[i] = qdd_i;
-        a = a_prime;
-        add_subspace(&mut a, joints[i].joint_type, qdd_i);
+    let (cs, ps) = (&data.a[..n], &data.f[..n]);
+    let (us, ds, uss) = (&mut data.u[..n], &mut data.d[..n], &mut data.u_scalar[..n]);
+    let (terms, weights) = (&mut data.terms[..n], &mut data.weights[..n]);
+    let mut composite = RigidInertia::zero();
+    let mut carried_p = Force::zero();
+    let mut k = 0;
+    for i in (0..n).rev() {
+        let jt = joints[i].joint_type;
+        composite += inertias[i];
+        let pa = ps[i] + carried_p;
+        // U = I^A S = I^c S - sum_k y_k (S^T y_k) / D_k.
+        let mut u = inertia_times_subspace(&composite, jt);
+        for (y, w) in terms[..k].iter().zip(&weights[..k]) {
+            u -= *y * (w * project(jt, y));
+        }
+        let d = project(jt, &u) + armatures[i];
+        if !(d > 0.0 && d.is_finite()) {
+            return Err(not_positive(i, d));
+        }
+        let friction = if ideal {
+            0.0
+        } else {
+            joints[i].drive.friction(qd[i])
+        };
+        let u_i = tau[i] - friction - project(jt, &pa);
+        us[i] = u;
+        ds[i] = d;
+        uss[i] = u_i;
+        if i > 0 {
+            // p^a = p^A + I^a c + U u / D, with I^a = I^A - U U^T / D.
+            let c = &cs[i];
+            let mut ia_c = composite.mul_motion(c) - u * (c.dot(&u) / d);
+            for (y, w) in terms[..k].iter().zip(&weights[..k]) {
+                ia_c -= *y * (w * c.dot(y));
+            }
+            let pa_rest = pa + ia_c + u * (u_i / d);
+            terms[k] = u;
+            weights[k] = 1.0 / d;
+            k += 1;
+            // Everything into the parent's frame.
+            let x = &frames[i];
+            for y in terms[..k].iter_mut() {
+                *y = x.act_force(y);
+            }
+            composite = x.act_inertia(&composite);
+            carried_p = x.act_force(&pa_rest);
+        }
     }
     Ok(())
+}
+
+#[cold]
+#[inline(never)]
+fn not_positive(i: usize, d: f64) -> Error {
+    Error::Numerical {
+        reason: format!(
+            "articulated inertia of joint {i} is {d}, not positive: the bodies from joint {i} on \
+             are too light for double precision"
+        ),
+    }
 }

@@ -22,7 +22,7 @@ use super::{check_out, check_result};
 /// Below this many states a batch runs on the calling thread only.
 const PARALLEL_THRESHOLD: usize = 256;
 /// States per parallel work item.
-const CHUNK: usize = 128;
+const CHUNK: usize = 256;
 
 /// Runs `f(data, row, out_row)` for every row of a batch of `count` states, in parallel for large
 /// batches; stops at the first error.
@@ -44,15 +44,19 @@ where
         }
         return Ok(());
     }
+    // One workspace per rayon job (not per chunk): `try_for_each_init` makes it when a thread
+    // starts on a share of the chunks.
     out.par_chunks_mut(CHUNK * stride)
         .enumerate()
-        .try_for_each(|(c, oc)| {
-            let mut data = Data::new(model);
-            for (k, o) in oc.chunks_exact_mut(stride).enumerate() {
-                f(&mut data, c * CHUNK + k, o)?;
-            }
-            Ok(())
-        })
+        .try_for_each_init(
+            || Data::new(model),
+            |data, (c, oc)| {
+                for (k, o) in oc.chunks_exact_mut(stride).enumerate() {
+                    f(data, c * CHUNK + k, o)?;
+                }
+                Ok(())
+            },
+        )
 }
 
 /// Checks batches of joint vectors that must have the same number of rows; returns it.

@@ -19,10 +19,9 @@ use crate::data::Data;
 use crate::error::Result;
 use crate::model::Model;
 
-use crate::model::JointType;
-use crate::spatial::{Force, RigidInertia, Vec3};
-
-use super::{check_inputs, check_out, check_result, place_parent_frames, project};
+use super::{
+    check_inputs, check_out, check_result, inertia_times_subspace, place_parent_frames, project,
+};
 
 /// The mass matrix `M(q)` (n x n, row-major, symmetric positive definite; kg, kg m or kg m^2),
 /// rotor armature included on the diagonal, into `out` (`n * n` values).
@@ -59,22 +58,6 @@ pub(crate) fn crba_unchecked(model: &Model, data: &mut Data, q: &[f64], out: &mu
             let h = project(joints[k].joint_type, &f);
             out[i * n + k] = h;
             out[k * n + i] = h;
-        }
-    }
-}
-
-/// `I S` for a joint's unit twist `S` (along z): the momentum of a unit joint rate, written out.
-#[inline(always)]
-fn inertia_times_subspace(i: &RigidInertia, jt: JointType) -> Force {
-    match jt {
-        // [m v - h × w; Ibar w + h × v] with v = 0, w = z
-        JointType::Revolute => Force::new(
-            Vec3::new(-i.h[1], i.h[0], 0.0),
-            i.ibar.column(2).into_owned(),
-        ),
-        // with v = z, w = 0
-        JointType::Prismatic => {
-            Force::new(Vec3::new(0.0, 0.0, i.mass), Vec3::new(i.h[1], -i.h[0], 0.0))
         }
     }
 }

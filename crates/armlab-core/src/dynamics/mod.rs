@@ -37,7 +37,7 @@ pub use rnea::{bias, gravity, rnea, rnea_rigid};
 use crate::data::Data;
 use crate::error::{all_finite, check_finite, check_len, len_error, Error, Result};
 use crate::model::{Joint, JointType, Model};
-use crate::spatial::{Force, Motion, Se3, Vec3};
+use crate::spatial::{Force, Motion, RigidInertia, Se3, Vec3};
 
 /// The motion subspace `S` of a joint in its own frame: a unit rotation about z (revolute) or a unit
 /// translation along z (prismatic).
@@ -80,7 +80,13 @@ pub(crate) fn parent_frame(j: &Joint, q: f64) -> Se3 {
 /// recursive algorithms need (they work in joint frames).
 #[inline]
 pub(crate) fn place_parent_frames(model: &Model, data: &mut Data, q: &[f64]) {
-    for ((x, j), &qi) in data.parent_frames.iter_mut().zip(model.joints()).zip(q) {
+    place_frames(model, &mut data.parent_frames, q);
+}
+
+/// `X_i` at `q` into `frames` (`n` of them).
+#[inline(always)]
+pub(crate) fn place_frames(model: &Model, frames: &mut [Se3], q: &[f64]) {
+    for ((x, j), &qi) in frames.iter_mut().zip(model.joints()).zip(q) {
         *x = parent_frame(j, qi);
     }
 }
@@ -129,12 +135,26 @@ pub(crate) fn cross_subspace(m: &Motion, jt: JointType, s: f64) -> Motion {
     }
 }
 
+/// `I S` for a joint's unit twist `S` (along z): the momentum of a unit joint rate, written out.
+#[inline(always)]
+pub(crate) fn inertia_times_subspace(i: &RigidInertia, jt: JointType) -> Force {
+    match jt {
+        // [m v - h × w; Ibar w + h × v] with v = 0, w = z
+        JointType::Revolute => Force::new(
+            Vec3::new(-i.h[1], i.h[0], 0.0),
+            i.ibar.column(2).into_owned(),
+        ),
+        // with v = z, w = 0
+        JointType::Prismatic => {
+            Force::new(Vec3::new(0.0, 0.0, i.mass), Vec3::new(i.h[1], -i.h[0], 0.0))
+        }
+    }
+}
+
 /// `T_0_Jn`, the pose of the last joint frame in frame 0, from `data.parent_frames`.
 #[inline]
-pub(crate) fn last_joint_frame(data: &Data) -> Se3 {
-    data.parent_frames
-        .iter()
-        .fold(Se3::identity(), |t, x| t.mul(x))
+pub(crate) fn last_joint_frame(frames: &[Se3]) -> Se3 {
+    frames.iter().fold(Se3::identity(), |t, x| t.mul(x))
 }
 
 /// The base acceleration that stands for gravity: `a_0 = [-g; 0]` in frame 0.
@@ -146,8 +166,8 @@ pub(crate) fn gravity_acceleration(model: &Model) -> Motion {
 /// A wrench given at the tool point P in base axes, as a spatial force on the last body in the last
 /// joint frame (about its origin), after [`place_parent_frames`].
 #[inline]
-pub(crate) fn tool_wrench_in_last_frame(model: &Model, data: &Data, w: &Force) -> Force {
-    let t = last_joint_frame(data);
+pub(crate) fn tool_wrench_in_last_frame(model: &Model, frames: &[Se3], w: &Force) -> Force {
+    let t = last_joint_frame(frames);
     let p_tool = t.transform_point(&model.tool_in_joint_frame().p);
     // Moment about the frame-0 origin, then the frame-0 force into the last joint frame.
     let at_origin = Force::new(w.f, w.n + p_tool.cross(&w.f));

@@ -126,7 +126,7 @@ pub(crate) fn rnea_unchecked(
         (None, None) => gravity_forward_pass(model, data),
     }
     if let Some(w) = f_tool {
-        let fw = tool_wrench_in_last_frame(model, data, w);
+        let fw = tool_wrench_in_last_frame(model, &data.parent_frames, w);
         data.f[model.n() - 1] -= fw;
     }
     backward_pass(model, data, tau);
