@@ -450,6 +450,12 @@ impl Plant for RigidBody {
         tau: &[f64],
         qdd: &mut [f64],
     ) -> Result<()> {
+        // The loop checks the state and the efforts itself (finite, bounded), so the plant skips
+        // the public entry point's input checks; a non-finite result is still an error.
+        crate::dynamics::aba::aba_unchecked(model, data, q, qd, tau, None, qdd)?;
+        if crate::error::all_finite(qdd) {
+            return Ok(());
+        }
         crate::dynamics::aba(model, data, q, qd, tau, None, qdd)
     }
 }
