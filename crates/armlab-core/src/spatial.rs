@@ -161,18 +161,18 @@ impl Se3 {
     }
 }
 
-/// `(sin x, cos x)` for the joint transforms, within about one ulp of the correctly rounded values
-/// (the fdlibm method: Cody-Waite reduction by pi/2 in three parts, then minimax polynomials on
-/// [-pi/4, pi/4]), about three times cheaper than the libm call. Beyond |x| = 2^19 pi/2, and for
-/// non-finite x, it defers to [`f64::sin_cos`].
+/// `(sin x, cos x)` for the joint transforms, within about one ulp of libm's values: a Cody-Waite
+/// reduction by pi/2 (`x - k P1 - k P1T`, P1 with 33 significant bits so that `k P1` is exact),
+/// then minimax polynomials on [-pi/4, pi/4] (the fdlibm kernels), evaluated by Estrin's scheme.
+/// There is no branch on the size of x below |x| = 2^19 pi/2 (the absolute error of the reduction
+/// stays below 1e-25 |k|), so the latency is short and the same for every angle; beyond that, and
+/// for non-finite x, it defers to [`f64::sin_cos`].
 #[inline]
 #[allow(clippy::excessive_precision)] // the coefficients as published
 pub fn sin_cos(x: f64) -> (f64, f64) {
-    // pi/2 = P1 + P2 + P3 + P3T, each of P1..P3 with 33 significant bits (k * Pi exact for |k| < 2^20).
+    // pi/2 = P1 + P1T to about 2^-107 relative.
     const P1: f64 = f64::from_bits(0x3FF9_21FB_5440_0000);
-    const P2: f64 = f64::from_bits(0x3DD0_B461_1A60_0000);
-    const P3: f64 = f64::from_bits(0x3BA3_198A_2E00_0000);
-    const P3T: f64 = f64::from_bits(0x397B_839A_2520_49C1);
+    const P1T: f64 = f64::from_bits(0x3DD0_B461_1A62_6331);
     const S: [f64; 6] = [
         -1.666_666_666_666_663_243_48e-1,
         8.333_333_333_322_489_461_24e-3,
@@ -192,26 +192,30 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     if x.is_nan() || x.abs() > 823_550.0 {
         return x.sin_cos();
     }
-    let (y, quadrant) = if x.abs() <= std::f64::consts::FRAC_PI_4 {
-        (x, 0)
-    } else {
-        // Round to the nearest integer by adding and removing 1.5 * 2^52 (no libm call).
-        const SHIFT: f64 = 6_755_399_441_055_744.0;
-        let k = (x * std::f64::consts::FRAC_2_PI + SHIFT) - SHIFT;
-        (((x - k * P1) - k * P2) - k * P3 - k * P3T, (k as i64) & 3)
-    };
+    // Round x 2/pi to the nearest integer by adding and removing 1.5 * 2^52 (no libm call).
+    const SHIFT: f64 = 6_755_399_441_055_744.0;
+    let k = (x * std::f64::consts::FRAC_2_PI + SHIFT) - SHIFT;
+    let y = (x - k * P1) - k * P1T;
+    let quadrant = (k as i64) & 3;
     let z = y * y;
-    let sr = S[1] + z * (S[2] + z * (S[3] + z * (S[4] + z * S[5])));
-    let sin = y + z * y * (S[0] + z * sr);
-    let cr = z * (C[0] + z * (C[1] + z * (C[2] + z * (C[3] + z * (C[4] + z * C[5])))));
+    let z2 = z * z;
+    let z4 = z2 * z2;
+    // Estrin: S0 + z S1 + ... + z^5 S5 as (S0 + z S1) + z^2 (S2 + z S3) + z^4 (S4 + z S5).
+    let sp = (S[0] + z * S[1]) + z2 * (S[2] + z * S[3]) + z4 * (S[4] + z * S[5]);
+    let sin = y + z * y * sp;
+    let cp = (C[0] + z * C[1]) + z2 * (C[2] + z * C[3]) + z4 * (C[4] + z * C[5]);
     let hz = 0.5 * z;
     let w = 1.0 - hz;
-    let cos = w + (((1.0 - w) - hz) + z * cr);
-    match quadrant {
-        0 => (sin, cos),
-        1 => (cos, -sin),
-        2 => (-sin, -cos),
-        _ => (-cos, sin),
+    let cos = w + (((1.0 - w) - hz) + z2 * cp);
+    let (s, c) = if quadrant & 1 == 0 {
+        (sin, cos)
+    } else {
+        (cos, -sin)
+    };
+    if quadrant & 2 == 0 {
+        (s, c)
+    } else {
+        (-s, -c)
     }
 }
 

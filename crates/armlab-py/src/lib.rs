@@ -4,8 +4,8 @@
 //! the exception classes of `armlab.errors` in one place ([`to_py_err`]). A Rust panic is caught and
 //! turned into `armlab.errors.NumericalError` so it never reaches Python as a `PanicException`.
 
+use std::cell::RefCell;
 use std::panic::{catch_unwind, AssertUnwindSafe};
-use std::sync::Mutex;
 
 use armlab_core::kinematics as kin;
 use armlab_core::model::Drive;
@@ -96,24 +96,36 @@ pub(crate) fn parse_frame(frame: &str) -> PyResult<JacobianFrame> {
     }
 }
 
-/// A validated serial-chain model with its own workspace (`armlab._core.Model`).
+/// A validated serial-chain model (`armlab._core.Model`).
 #[pyclass(frozen, module = "armlab._core", name = "Model")]
 pub(crate) struct PyModel {
     pub(crate) model: Model,
-    pub(crate) data: Mutex<Data>,
+}
+
+thread_local! {
+    /// This thread's workspaces for single-state calls, indexed by joint count. The algorithms
+    /// keep nothing in a workspace from one call to the next, so one sized for n joints serves every
+    /// model of n joints; per thread, no lock is needed.
+    static WORKSPACES: RefCell<Vec<Option<Data>>> = const { RefCell::new(Vec::new()) };
 }
 
 impl PyModel {
+    /// Runs `f` with this thread's workspace for the model (panics caught, errors mapped).
     pub(crate) fn with_data<T>(
         &self,
         f: impl FnOnce(&Model, &mut Data) -> armlab_core::Result<T>,
     ) -> PyResult<T> {
-        let mut guard_data = self
-            .data
-            .lock()
-            .unwrap_or_else(|poisoned| poisoned.into_inner());
         let model = &self.model;
-        guard(|| f(model, &mut guard_data))
+        let n = model.n();
+        WORKSPACES.with(|cell| {
+            // `f` runs core code only (it cannot re-enter here), so the borrow is never contended.
+            let mut spaces = cell.borrow_mut();
+            if spaces.len() <= n {
+                spaces.resize_with(n + 1, || None);
+            }
+            let data = spaces[n].get_or_insert_with(|| Data::new(model));
+            guard(|| f(model, data))
+        })
     }
 }
 
@@ -260,8 +272,7 @@ impl PyModel {
             });
         }
         let model = guard(|| b.build())?;
-        let data = Mutex::new(Data::new(&model));
-        Ok(PyModel { model, data })
+        Ok(PyModel { model })
     }
 
     /// Number of joints.
@@ -432,6 +443,38 @@ pub(crate) fn joint_values_held<'py>(
     joint_values_impl(py, obj, n, what, false)
 }
 
+/// `obj` as a float64 array when it is a numpy array of native-order float64, C-contiguous and
+/// aligned (the common case, checked on the object's fields without numpy's general dtype
+/// comparison); `None` otherwise (the caller then takes the general route).
+#[inline]
+fn fast_f64_array<'py>(
+    py: Python<'py>,
+    obj: &Bound<'py, PyAny>,
+) -> Option<Bound<'py, numpy::PyArrayDyn<f64>>> {
+    use numpy::npyffi::{self, flags};
+    let ptr = obj.as_ptr();
+    // SAFETY: `PyArray_Check` accepts any object; the fields are read only for numpy arrays,
+    // whose layout `npyffi::PyArrayObject` and `PyArray_Descr` describe (numpy 1.x and 2.x alike for
+    // these fields).
+    unsafe {
+        if npyffi::PyArray_Check(py, ptr) == 0 {
+            return None;
+        }
+        let arr = ptr as *mut npyffi::PyArrayObject;
+        let want = flags::NPY_ARRAY_C_CONTIGUOUS | flags::NPY_ARRAY_ALIGNED;
+        let descr = (*arr).descr;
+        let native = matches!((*descr).byteorder as u8, b'=' | b'|')
+            || ((*descr).byteorder as u8 == b'<') == cfg!(target_endian = "little");
+        if (*arr).flags & want != want
+            || (*descr).type_num != npyffi::NPY_TYPES::NPY_DOUBLE as std::os::raw::c_int
+            || !native
+        {
+            return None;
+        }
+        Some(obj.cast_unchecked::<numpy::PyArrayDyn<f64>>().clone())
+    }
+}
+
 fn joint_values_impl<'py>(
     py: Python<'py>,
     obj: &Bound<'py, PyAny>,
@@ -439,17 +482,20 @@ fn joint_values_impl<'py>(
     what: &str,
     always_track: bool,
 ) -> PyResult<JointValues<'py>> {
-    let arr = match obj.cast::<numpy::PyArrayDyn<f64>>() {
-        Ok(a) if a.is_c_contiguous() => a.clone(),
-        _ => {
-            let f = AS_F64.get_or_try_init(py, || -> PyResult<Py<PyAny>> {
-                Ok(py.import("armlab._arrays")?.getattr("as_f64")?.unbind())
-            })?;
-            let converted = f.bind(py).call1((obj, what))?;
-            converted
-                .cast_into::<numpy::PyArrayDyn<f64>>()
-                .map_err(|_| raise("ShapeError", format!("{what}: expected a float64 array")))?
-        }
+    let arr = match fast_f64_array(py, obj) {
+        Some(a) => a,
+        None => match obj.cast::<numpy::PyArrayDyn<f64>>() {
+            Ok(a) if a.is_c_contiguous() => a.clone(),
+            _ => {
+                let f = AS_F64.get_or_try_init(py, || -> PyResult<Py<PyAny>> {
+                    Ok(py.import("armlab._arrays")?.getattr("as_f64")?.unbind())
+                })?;
+                let converted = f.bind(py).call1((obj, what))?;
+                converted
+                    .cast_into::<numpy::PyArrayDyn<f64>>()
+                    .map_err(|_| raise("ShapeError", format!("{what}: expected a float64 array")))?
+            }
+        },
     };
     let shape = arr.shape();
     let rows = match shape {

@@ -12,12 +12,16 @@
 //! ```
 //!
 //! The composite inertia of a rigid subtree is itself a rigid-body inertia, so `I^c` is kept as
-//! (mass, first moment, rotational inertia) and moved between frames by `Se3::act_inertia`.
+//! (mass, first moment, rotational inertia) and moved between frames by `Se3::act_inertia`; in a
+//! chain it is carried from each body to its parent, never stored.
 //! Each joint's rotor adds its reflected inertia (armature, `gear_ratio^2 rotor_inertia`) to `H_ii`.
 
 use crate::data::Data;
 use crate::error::Result;
 use crate::model::Model;
+
+use crate::model::JointType;
+use crate::spatial::{Force, RigidInertia, Se3, Vec3};
 
 use super::{
     check_inputs, check_out, check_result, inertia_times_subspace, place_parent_frames, project,
@@ -37,27 +41,76 @@ pub(crate) fn crba_unchecked(model: &Model, data: &mut Data, q: &[f64], out: &mu
     let n = model.n();
     let joints = &model.joints()[..n];
     let armatures = &model.armatures()[..n];
+    let inertias = &model.body_inertias()[..n];
     place_parent_frames(model, data, q);
     let frames = &data.parent_frames[..n];
-    let composite = &mut data.inertia[..n];
-    // I^c_i = I_i.
-    composite.copy_from_slice(&model.body_inertias()[..n]);
     let out = &mut out[..n * n];
+    // The composite inertia of the subtree from body i on, carried from tip to base:
+    // I^c_i = I_i + λX*_{i+1} I^c_{i+1} iX_λ (in a chain each body has one child).
+    let mut composite = RigidInertia::zero();
+    // What the subtree from body 1 on adds to H_00 (found without moving the whole composite).
+    let mut h00_from_children = 0.0;
     for i in (0..n).rev() {
-        // Add this subtree's composite inertia to its parent's.
-        if i > 0 {
-            let ic = frames[i].act_inertia(&composite[i]);
-            composite[i - 1] += ic;
+        if i == 0 {
+            // H_00 = S_0^T (I_0 + λX*_1 I^c_1 iX_λ) S_0.
+            let jt = joints[0].joint_type;
+            let own = project(jt, &inertia_times_subspace(&inertias[0], jt));
+            out[0] = own + h00_from_children + armatures[0];
+            break;
         }
+        composite += inertias[i];
         // F = I^c_i S_i; H_ii = S_i^T F.
-        let mut f = inertia_times_subspace(&composite[i], joints[i].joint_type);
+        let mut f = inertia_times_subspace(&composite, joints[i].joint_type);
         out[i * n + i] = project(joints[i].joint_type, &f) + armatures[i];
-        // Carry F down to each ancestor j: H_ij = H_ji = S_j^T F.
+        // Carry F down to each ancestor k: H_ik = H_ki = S_k^T F (the last step only the
+        // component S_k picks).
         for k in (0..i).rev() {
-            f = frames[k + 1].act_force(&f);
-            let h = project(joints[k].joint_type, &f);
+            let h = if k == 0 {
+                project_through(&frames[1], &f, joints[0].joint_type)
+            } else {
+                f = frames[k + 1].act_force(&f);
+                project(joints[k].joint_type, &f)
+            };
             out[i * n + k] = h;
             out[k * n + i] = h;
         }
+        if i > 1 {
+            composite = frames[i].act_inertia(&composite);
+        } else {
+            h00_from_children = projected_through(&frames[1], &composite, joints[0].joint_type);
+        }
+    }
+}
+
+/// `S^T (X* I X^-1) S`: a rigid-body inertia moved by `X` (into the parent's frame) and seen by
+/// the parent's joint. For a prismatic joint it is the total mass (a translation does not change
+/// it). For a revolute one it is the zz entry of `Ibar_A` (see `Se3::act_inertia`):
+/// `r_2^T Ibar r_2 - 2 p_z h'_z - m p_z^2 + 2 h'·p + m p·p`, with `r_2` the last row of `R` and
+/// `h' = R h`.
+#[inline(always)]
+fn projected_through(x: &Se3, i: &RigidInertia, jt: JointType) -> f64 {
+    match jt {
+        JointType::Prismatic => i.mass,
+        JointType::Revolute => {
+            let r2 = Vec3::new(x.r[(2, 0)], x.r[(2, 1)], x.r[(2, 2)]);
+            let hr = x.r * i.h;
+            let p = &x.p;
+            r2.dot(&(i.ibar * r2)) - 2.0 * p[2] * hr[2] - i.mass * p[2] * p[2]
+                + 2.0 * hr.dot(p)
+                + i.mass * p.dot(p)
+        }
+    }
+}
+
+/// `S^T (X* f)`: the component of a force moved by `X` (into the parent's frame) that the parent's
+/// joint takes, without forming the rest: the z moment `(R n)_z + (p × R f)_z` (revolute) or the
+/// z force `(R f)_z` (prismatic).
+#[inline(always)]
+fn project_through(x: &Se3, f: &Force, jt: JointType) -> f64 {
+    let r = &x.r;
+    let row = |k: usize, v: &Vec3| r[(k, 0)] * v[0] + r[(k, 1)] * v[1] + r[(k, 2)] * v[2];
+    match jt {
+        JointType::Revolute => row(2, &f.n) + x.p[0] * row(1, &f.f) - x.p[1] * row(0, &f.f),
+        JointType::Prismatic => row(2, &f.f),
     }
 }
