@@ -46,8 +46,19 @@ fn main() {
     let q = [0.3, 0.5, -0.4, 0.2];
     let qd = [0.1, 0.2, -0.3, 0.4];
     let mut out = [0.0; 4];
-    let n = 1_000_000;
+    // `timing OP N` runs only OP (fk, jacobian, rnea, gravity, aba, crba, plain_rnea, simulate),
+    // N times: for instruction counts under callgrind (bench/instructions.sh).
+    let args: Vec<String> = std::env::args().collect();
+    let only = args.get(1).cloned();
+    let n: usize = args
+        .get(2)
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(1_000_000);
+    let wanted = |name: &str| only.as_deref().is_none_or(|o| o == name);
     let time = |name: &str, f: &mut dyn FnMut()| {
+        if !wanted(name) {
+            return;
+        }
         let t0 = Instant::now();
         for _ in 0..n {
             f();
@@ -61,17 +72,65 @@ fn main() {
         kinematics::forward(&model, &mut data, &q).unwrap();
         std::hint::black_box(kinematics::tool_pose(&model, &data));
     });
+    let mut jac = [0.0; 24];
+    time("jacobian", &mut || {
+        kinematics::forward(&model, &mut data, &q).unwrap();
+        kinematics::jacobian_into(&model, &data, kinematics::JacobianFrame::Base, &mut jac);
+    });
     time("rnea", &mut || {
         dynamics::rnea(&model, &mut data, &q, &qd, &qd, None, &mut out).unwrap()
+    });
+    time("gravity", &mut || {
+        dynamics::gravity(&model, &mut data, &q, &mut out).unwrap()
     });
     time("aba", &mut || {
         dynamics::aba(&model, &mut data, &q, &qd, &qd, None, &mut out).unwrap()
     });
     plain::assert_agrees(&model, &q, &qd, &qd);
     let (plain, g) = plain_joints(&model);
-    time("rnea, plain hand-written loop", &mut || {
+    time("plain_rnea", &mut || {
         plain_rnea(&plain, g, &q, &qd, &qd, &mut out)
     });
+    let mut m = [0.0; 16];
+    time("crba", &mut || {
+        dynamics::mass_matrix(&model, &mut data, &q, &mut m).unwrap()
+    });
+    let mut opts = SimOptions::new(4);
+    opts.integrator = armlab_core::integrate::Integrator::SemiImplicitEuler;
+    opts.hard_stop = armlab_core::simulate::HardStop::None;
+    let reference = Reference::Constant {
+        q: vec![0.4, 0.5, -0.5, 0.5],
+    };
+    // one run is 5000 steps; with `timing simulate N`, N / 5000 runs (N steps)
+    let runs = if only.is_some() {
+        (n / 5000).max(1)
+    } else {
+        20
+    };
+    if wanted("simulate") {
+        let t0 = Instant::now();
+        for _ in 0..runs {
+            let mut pd = Pd::new(
+                vec![3e3, 50.0, 20.0, 15.0],
+                vec![200.0, 5.0, 5.0, 1.0],
+                Derivative::Velocity,
+            )
+            .unwrap();
+            std::hint::black_box(
+                simulate(
+                    &model, &RigidBody, &mut pd, &reference, &q, &[0.0; 4], &opts,
+                )
+                .unwrap(),
+            );
+        }
+        println!(
+            "simulate 5 s at 1 kHz (Euler): {:.2} ms",
+            t0.elapsed().as_secs_f64() * 1e3 / runs as f64
+        );
+    }
+    if only.is_some() {
+        return;
+    }
     let count = 100_000;
     let qs: Vec<f64> = (0..count * 4)
         .map(|k| ((k * 7919) % 1000) as f64 * 1e-3 - 0.5)
@@ -84,34 +143,5 @@ fn main() {
     println!(
         "fk batch of {count} into a ready buffer: {:.1} ns per state",
         t0.elapsed().as_nanos() as f64 / (20 * count) as f64
-    );
-    let mut m = [0.0; 16];
-    time("crba", &mut || {
-        dynamics::mass_matrix(&model, &mut data, &q, &mut m).unwrap()
-    });
-    let mut opts = SimOptions::new(4);
-    opts.integrator = armlab_core::integrate::Integrator::SemiImplicitEuler;
-    opts.hard_stop = armlab_core::simulate::HardStop::None;
-    let reference = Reference::Constant {
-        q: vec![0.4, 0.5, -0.5, 0.5],
-    };
-    let t0 = Instant::now();
-    for _ in 0..20 {
-        let mut pd = Pd::new(
-            vec![3e3, 50.0, 20.0, 15.0],
-            vec![200.0, 5.0, 5.0, 1.0],
-            Derivative::Velocity,
-        )
-        .unwrap();
-        std::hint::black_box(
-            simulate(
-                &model, &RigidBody, &mut pd, &reference, &q, &[0.0; 4], &opts,
-            )
-            .unwrap(),
-        );
-    }
-    println!(
-        "simulate 5 s at 1 kHz (Euler): {:.2} ms",
-        t0.elapsed().as_secs_f64() * 1e3 / 20.0
     );
 }

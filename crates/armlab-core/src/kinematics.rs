@@ -33,6 +33,7 @@ pub fn forward(model: &Model, data: &mut Data, q: &[f64]) -> Result<()> {
     Ok(())
 }
 
+crate::cpu::multiversion! {
 /// [`forward`] without checks: `q` must have `n` finite entries.
 #[inline]
 pub fn forward_unchecked(model: &Model, data: &mut Data, q: &[f64]) {
@@ -48,6 +49,7 @@ pub fn forward_unchecked(model: &Model, data: &mut Data, q: &[f64]) {
         data.joint_frames[i] = t;
         prev = t;
     }
+}
 }
 
 /// Tool pose `T_0_P` after [`forward`].
@@ -65,6 +67,7 @@ pub fn frame_pose(model: &Model, data: &Data, i: usize) -> Se3 {
     }
 }
 
+crate::cpu::multiversion! {
 /// Writes the geometric Jacobian (6 x n, row-major, linear rows first) of the tool point after
 /// [`forward`] into `out` (length `6 n`).
 pub fn jacobian_into(model: &Model, data: &Data, frame: JacobianFrame, out: &mut [f64]) {
@@ -88,6 +91,7 @@ pub fn jacobian_into(model: &Model, data: &Data, frame: JacobianFrame, out: &mut
             out[(k + 3) * n + i] = ang[k];
         }
     }
+}
 }
 
 /// `Jdot(q, qd) qd` (6 values, linear first) in `frame`: the tool-point acceleration at `qdd = 0`.

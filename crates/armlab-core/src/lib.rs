@@ -7,6 +7,7 @@
 #![warn(missing_docs)]
 
 pub mod control;
+pub mod cpu;
 pub mod data;
 pub mod dh;
 pub mod dynamics;

@@ -100,7 +100,7 @@ impl Se3 {
     }
 
     /// `self * RotZ(angle)`, computed without a full matrix product.
-    #[inline]
+    #[inline(always)]
     pub fn mul_rot_z(&self, angle: f64) -> Se3 {
         let (s, c) = sin_cos(angle);
         let x = self.r.column(0).into_owned();
@@ -112,7 +112,7 @@ impl Se3 {
     }
 
     /// `self * TransZ(d)`, computed without a full matrix product.
-    #[inline]
+    #[inline(always)]
     pub fn mul_trans_z(&self, d: f64) -> Se3 {
         Se3 {
             r: self.r,
@@ -167,7 +167,7 @@ impl Se3 {
 /// There is no branch on the size of x below |x| = 2^19 pi/2 (the absolute error of the reduction
 /// stays below 1e-25 |k|), so the latency is short and the same for every angle; beyond that, and
 /// for non-finite x, it defers to [`f64::sin_cos`].
-#[inline]
+#[inline(always)]
 #[allow(clippy::excessive_precision)] // the coefficients as published
 pub fn sin_cos(x: f64) -> (f64, f64) {
     // pi/2 = P1 + P1T to about 2^-107 relative.

@@ -48,6 +48,7 @@ pub fn aba(
     check_result("qdd", qdd)
 }
 
+crate::cpu::multiversion! {
 /// [`aba`] without input checks; fails only if an articulated inertia `D_i` is not positive.
 pub(crate) fn aba_unchecked(
     model: &Model,
@@ -105,6 +106,7 @@ pub(crate) fn aba_unchecked(
         add_subspace(&mut a, joints[i].joint_type, qdd_i);
     }
     Ok(())
+}
 }
 
 /// Chains up to this long keep the articulated inertias in low-rank form ([`articulate_low_rank`]);

@@ -36,6 +36,7 @@ pub fn mass_matrix(model: &Model, data: &mut Data, q: &[f64], out: &mut [f64]) -
     check_result("M", out)
 }
 
+crate::cpu::multiversion! {
 /// [`mass_matrix`] without checks.
 pub(crate) fn crba_unchecked(model: &Model, data: &mut Data, q: &[f64], out: &mut [f64]) {
     let n = model.n();
@@ -80,6 +81,7 @@ pub(crate) fn crba_unchecked(model: &Model, data: &mut Data, q: &[f64], out: &mu
             h00_from_children = projected_through(&frames[1], &composite, joints[0].joint_type);
         }
     }
+}
 }
 
 /// `S^T (X* I X^-1) S`: a rigid-body inertia moved by `X` (into the parent's frame) and seen by

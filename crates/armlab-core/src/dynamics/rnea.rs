@@ -107,6 +107,7 @@ pub fn bias(model: &Model, data: &mut Data, q: &[f64], qd: &[f64], out: &mut [f6
     check_result("bias", out)
 }
 
+crate::cpu::multiversion! {
 /// [`rnea`] without checks; `None` for `qd` or `qdd` means zeros.
 pub(crate) fn rnea_unchecked(
     model: &Model,
@@ -130,6 +131,7 @@ pub(crate) fn rnea_unchecked(
         data.f[model.n() - 1] -= fw;
     }
     backward_pass(model, data, tau);
+}
 }
 
 /// Velocities, accelerations and the net force each body needs (`data.f`), base to tip. With

@@ -1,0 +1,49 @@
+//! Run-time selection of a copy of the hot paths compiled for the CPU's wider vector units.
+//!
+//! [`multiversion!`] defines a function twice from one body: as written (for the baseline x86-64
+//! or any other target) and, on x86-64, once more with AVX2 enabled, and calls the AVX2 copy when
+//! the CPU has it (checked at run time, cached by the standard library). Both copies perform the
+//! same IEEE operations in the same order (Rust never fuses a multiply and an add, and the
+//! vectoriser does not reassociate), so their results are identical bit for bit; the AVX2 copy only
+//! needs fewer instructions (three-operand forms, wider registers).
+
+/// Whether the CPU has AVX2 (x86-64 only; cached after the first call).
+#[inline(always)]
+pub fn has_avx2() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::arch::is_x86_feature_detected!("avx2")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
+/// `multiversion! { fn name(args) -> T { body } }`: see the module documentation. The body is
+/// inlined into both copies; it may not take generic parameters.
+macro_rules! multiversion {
+    ($(#[$m:meta])* $vis:vis fn $name:ident($($arg:ident : $ty:ty),* $(,)?) $(-> $ret:ty)? $body:block) => {
+        $(#[$m])*
+        #[allow(clippy::too_many_arguments)]
+        $vis fn $name($($arg: $ty),*) $(-> $ret)? {
+            #[inline(always)]
+            #[allow(clippy::too_many_arguments)]
+            fn generic($($arg: $ty),*) $(-> $ret)? $body
+            #[cfg(target_arch = "x86_64")]
+            {
+                #[target_feature(enable = "avx2")]
+                #[allow(clippy::too_many_arguments)]
+                unsafe fn avx2($($arg: $ty),*) $(-> $ret)? {
+                    generic($($arg),*)
+                }
+                if $crate::cpu::has_avx2() {
+                    // SAFETY: the CPU supports AVX2 (checked just above).
+                    return unsafe { avx2($($arg),*) };
+                }
+            }
+            generic($($arg),*)
+        }
+    };
+}
+pub(crate) use multiversion;
