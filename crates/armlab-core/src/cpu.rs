@@ -7,15 +7,27 @@
 //! vectoriser does not reassociate), so their results are identical bit for bit; the AVX2 copy only
 //! needs fewer instructions (three-operand forms, wider registers).
 
-/// Whether the CPU has AVX2 (x86-64 only; cached after the first call).
+use std::sync::atomic::{AtomicBool, Ordering};
+
+static BASELINE_ONLY: AtomicBool = AtomicBool::new(false);
+
+/// Makes every [`multiversion!`] function use its baseline copy (`true`) or pick the AVX2 one when
+/// the CPU has it (`false`, the default); for comparing the two copies.
+pub fn set_baseline_only(on: bool) {
+    BASELINE_ONLY.store(on, Ordering::Relaxed);
+}
+
+/// Whether the AVX2 copies are used: the CPU has AVX2 (x86-64 only; cached after the first call)
+/// and [`set_baseline_only`] is off.
 #[inline(always)]
 pub fn has_avx2() -> bool {
     #[cfg(target_arch = "x86_64")]
     {
-        std::arch::is_x86_feature_detected!("avx2")
+        !BASELINE_ONLY.load(Ordering::Relaxed) && std::arch::is_x86_feature_detected!("avx2")
     }
     #[cfg(not(target_arch = "x86_64"))]
     {
+        let _ = &BASELINE_ONLY;
         false
     }
 }
