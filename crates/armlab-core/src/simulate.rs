@@ -88,6 +88,12 @@ impl SimOptions {
         }
     }
 
+    /// The number of samples of a run with these options (`duration / dt + 1`), after checking
+    /// them for a model of `n` joints.
+    pub fn samples(&self, n: usize) -> Result<usize> {
+        Ok(self.validate(n)? + 1)
+    }
+
     fn validate(&self, n: usize) -> Result<usize> {
         let bad = |what: &str, reason: String| Error::InvalidArgument {
             what: what.to_string(),
@@ -236,6 +242,64 @@ pub fn simulate(
     opts: &SimOptions,
 ) -> Result<Trajectory> {
     let n = model.n();
+    let rows = opts.samples(n)?;
+    let mut out = Trajectory {
+        n,
+        t: vec![0.0; rows],
+        q: vec![0.0; rows * n],
+        qd: vec![0.0; rows * n],
+        qdd: vec![0.0; rows * n],
+        tau: vec![0.0; rows * n],
+        q_ref: vec![0.0; rows * n],
+        qd_ref: vec![0.0; rows * n],
+        evaluations: 0,
+    };
+    let buffers = TrajectoryMut {
+        t: &mut out.t,
+        q: &mut out.q,
+        qd: &mut out.qd,
+        qdd: &mut out.qdd,
+        tau: &mut out.tau,
+        q_ref: &mut out.q_ref,
+        qd_ref: &mut out.qd_ref,
+    };
+    out.evaluations = simulate_into(model, plant, controller, reference, q0, qd0, opts, buffers)?;
+    Ok(out)
+}
+
+/// Where [`simulate_into`] writes a run: `t` of [`SimOptions::samples`] values, the others of
+/// that many rows of n values each (row-major), as in [`Trajectory`].
+pub struct TrajectoryMut<'a> {
+    /// Sample times, s.
+    pub t: &'a mut [f64],
+    /// Positions.
+    pub q: &'a mut [f64],
+    /// Velocities.
+    pub qd: &'a mut [f64],
+    /// Accelerations.
+    pub qdd: &'a mut [f64],
+    /// Applied efforts.
+    pub tau: &'a mut [f64],
+    /// Reference positions.
+    pub q_ref: &'a mut [f64],
+    /// Reference velocities.
+    pub qd_ref: &'a mut [f64],
+}
+
+/// [`simulate`] into the caller's buffers (every element is written on success, e.g. into one
+/// block of memory for all of them); returns the number of dynamics evaluations.
+#[allow(clippy::too_many_arguments)]
+pub fn simulate_into(
+    model: &Model,
+    plant: &dyn Plant,
+    controller: &mut dyn Controller,
+    reference: &Reference,
+    q0: &[f64],
+    qd0: &[f64],
+    opts: &SimOptions,
+    out: TrajectoryMut<'_>,
+) -> Result<u64> {
+    let n = model.n();
     crate::error::check_len("q0", q0, n)?;
     crate::error::check_len("qd0", qd0, n)?;
     crate::error::check_finite("q0", q0)?;
@@ -250,17 +314,32 @@ pub fn simulate(
     reference.validate(n)?;
     let steps = opts.validate(n)?;
     let rows = steps + 1;
-    let mut out = Trajectory {
-        n,
-        t: Vec::with_capacity(rows),
-        q: vec![0.0; rows * n],
-        qd: vec![0.0; rows * n],
-        qdd: vec![0.0; rows * n],
-        tau: vec![0.0; rows * n],
-        q_ref: vec![0.0; rows * n],
-        qd_ref: vec![0.0; rows * n],
-        evaluations: 0,
-    };
+    let TrajectoryMut {
+        t: out_t,
+        q: out_q,
+        qd: out_qd,
+        qdd: out_qdd,
+        tau: out_tau,
+        q_ref: out_q_ref,
+        qd_ref: out_qd_ref,
+    } = out;
+    for (what, len, want) in [
+        ("t", out_t.len(), rows),
+        ("q", out_q.len(), rows * n),
+        ("qd", out_qd.len(), rows * n),
+        ("qdd", out_qdd.len(), rows * n),
+        ("tau", out_tau.len(), rows * n),
+        ("q_ref", out_q_ref.len(), rows * n),
+        ("qd_ref", out_qd_ref.len(), rows * n),
+    ] {
+        if len != want {
+            return Err(Error::DimensionMismatch {
+                what: format!("trajectory buffer {what}"),
+                expected: format!("{want} values"),
+                got: format!("{len} values"),
+            });
+        }
+    }
     let mut data = Data::new(model);
     let mut work = IntegratorWork::new(n);
     let mut rng = Rng::new(opts.seed);
@@ -279,14 +358,14 @@ pub fn simulate(
     let control_dt = opts.dt * opts.control_every as f64;
     controller.reset();
 
-    for k in 0..rows {
+    for (k, slot_t) in out_t.iter_mut().enumerate() {
         let t = k as f64 * opts.dt;
-        out.t.push(t);
+        *slot_t = t;
         let row = k * n..(k + 1) * n;
         reference.eval(
             t,
-            &mut out.q_ref[row.clone()],
-            &mut out.qd_ref[row.clone()],
+            &mut out_q_ref[row.clone()],
+            &mut out_qd_ref[row.clone()],
             &mut qdd_ref,
         );
         if k % opts.control_every == 0 && k < steps {
@@ -313,8 +392,8 @@ pub fn simulate(
                 dt: control_dt,
                 q: &ring_q[seen * n..(seen + 1) * n],
                 qd: &ring_qd[seen * n..(seen + 1) * n],
-                q_ref: &out.q_ref[row.clone()],
-                qd_ref: &out.qd_ref[row.clone()],
+                q_ref: &out_q_ref[row.clone()],
+                qd_ref: &out_qd_ref[row.clone()],
                 qdd_ref: &qdd_ref,
             };
             controller.compute(model, &mut data, &input, &mut tau_cmd)?;
@@ -335,9 +414,9 @@ pub fn simulate(
             }
             controller.saturated(&tau, &tau_cmd);
         }
-        out.q[row.clone()].copy_from_slice(&x[..n]);
-        out.qd[row.clone()].copy_from_slice(&x[n..]);
-        out.tau[row.clone()].copy_from_slice(&tau);
+        out_q[row.clone()].copy_from_slice(&x[..n]);
+        out_qd[row.clone()].copy_from_slice(&x[n..]);
+        out_tau[row.clone()].copy_from_slice(&tau);
         // The state derivative with the held effort plus the hard-stop springs.
         let mut deriv = |s: &[f64], ds: &mut [f64]| -> Result<()> {
             let (q, qd) = s.split_at(n);
@@ -348,7 +427,7 @@ pub fn simulate(
             plant.forward_dynamics(model, &mut data, q, qd, &applied, dqd)
         };
         deriv(&x, &mut dx)?;
-        out.qdd[row.clone()].copy_from_slice(&dx[n..]);
+        out_qdd[row.clone()].copy_from_slice(&dx[n..]);
         if k == steps {
             break;
         }
@@ -397,8 +476,7 @@ pub fn simulate(
             });
         }
     }
-    out.evaluations = work.evaluations + rows as u64;
-    Ok(out)
+    Ok(work.evaluations + rows as u64)
 }
 
 /// One rollout of a batch.

@@ -6,12 +6,12 @@ use armlab_core::control::{
 };
 use armlab_core::integrate::Integrator;
 use armlab_core::simulate::{
-    simulate as core_simulate, simulate_batch as core_batch, HardStop, Job, RigidBody, SimOptions,
-    Trajectory,
+    simulate as core_simulate, simulate_batch as core_batch, simulate_into, HardStop, Job,
+    RigidBody, SimOptions, Trajectory, TrajectoryMut,
 };
 use armlab_core::trajectory::Reference;
 use armlab_core::{Data, Error, Model};
-use numpy::{PyArray1, PyArray2, PyArrayMethods};
+use numpy::{PyArray1, PyArray2, PyArray3, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyTuple};
 
@@ -313,10 +313,51 @@ fn simulate<'py>(
     let reference = reference(reference_spec)?;
     let o = options(opts, n)?;
     let (q0, qd0) = (vec_of(q0, "q0")?, vec_of(qd0, "qd0")?);
-    let mut run =
-        || guard(|| core_simulate(m, &RigidBody, ctrl.as_mut(), &reference, &q0, &qd0, &o));
-    let tr = if is_python { run()? } else { py.detach(run)? };
-    to_dict(py, tr)
+    let rows = o.samples(n).map_err(to_py_err)?;
+    // The six (rows, n) arrays in one block: one allocation, whose pages the allocator keeps from
+    // one run to the next (seven separate ones are returned to the system and faulted in again).
+    // SAFETY: uninitialised; `simulate_into` writes every element when it succeeds, and on an error
+    // the arrays are dropped unseen.
+    let block = unsafe { PyArray3::<f64>::new(py, [6, rows, n], false) };
+    let times = unsafe { PyArray1::<f64>::new(py, [rows], false) };
+    // SAFETY: both arrays were just created here and are not shared.
+    let (b, t) = unsafe { (block.as_slice_mut()?, times.as_slice_mut()?) };
+    let mut parts = b.chunks_exact_mut(rows * n);
+    let mut next = || parts.next().unwrap_or_default();
+    let buffers = TrajectoryMut {
+        t,
+        q: next(),
+        qd: next(),
+        qdd: next(),
+        tau: next(),
+        q_ref: next(),
+        qd_ref: next(),
+    };
+    let run = || {
+        guard(|| {
+            simulate_into(
+                m,
+                &RigidBody,
+                ctrl.as_mut(),
+                &reference,
+                &q0,
+                &qd0,
+                &o,
+                buffers,
+            )
+        })
+    };
+    let evaluations = if is_python { run()? } else { py.detach(run)? };
+    let d = PyDict::new(py);
+    d.set_item("evaluations", evaluations)?;
+    d.set_item("t", times)?;
+    for (i, key) in ["q", "qd", "qdd", "tau", "q_ref", "qd_ref"]
+        .iter()
+        .enumerate()
+    {
+        d.set_item(key, block.get_item(i)?)?;
+    }
+    Ok(d)
 }
 
 /// simulate_batch(model, [(controller_spec, reference_spec, q0, qd0[, seed]), ...], options) -> list of
