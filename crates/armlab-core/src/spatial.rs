@@ -566,7 +566,7 @@ impl Se3 {
     /// with `h' = R h`, `h_A = h' + m p` and `Ibar_A = R Ibar R^T - [h'][p] - [p][h'] - m [p]^2`,
     /// evaluated as `R Ibar R^T - p h'^T - h' p^T - m p p^T + (2 h'·p + m p·p) 1` (from
     /// `[a][b] = b a^T - (a·b) 1`), the symmetric half only.
-    #[inline]
+    #[inline(always)]
     pub fn act_inertia(&self, i: &RigidInertia) -> RigidInertia {
         let hr = self.r * i.h;
         let (p, m) = (&self.p, i.mass);
@@ -593,7 +593,7 @@ impl Se3 {
     /// `X_B_A^T I X_B_A` in 3x3 blocks (the symmetric ones computed by halves):
     /// with `A' = R A R^T`, `B' = R B R^T`, `C' = R C R^T`, `W = A'[p]` and `K = [p] B'`,
     /// `A_A = A'`, `B_A = B' - W`, `C_A = C' + K + K^T - [p] W`.
-    #[inline]
+    #[inline(always)]
     pub fn act_articulated(&self, i: &ArticulatedInertia) -> ArticulatedInertia {
         let r = &self.r;
         let a = rotate_sym(r, &i.a);

@@ -115,6 +115,7 @@ const LOW_RANK_MAX: usize = 12;
 
 /// Pass 2 with each `I^A_i` a 6x6 matrix in 3x3 blocks, moved to the parent by a congruence
 /// ([`crate::spatial::Se3::act_articulated`]). Fills `data.u`, `data.d`, `data.u_scalar`.
+#[inline(always)]
 fn articulate_blocks(model: &Model, data: &mut Data, qd: &[f64], tau: &[f64]) -> Result<()> {
     let n = model.n();
     let joints = &model.joints()[..n];
@@ -178,6 +179,7 @@ fn articulate_blocks(model: &Model, data: &mut Data, qd: &[f64], tau: &[f64]) ->
 /// inertia transform and one force transform per term (24 products), not a 6x6 congruence. The
 /// terms grow by one a joint; for the short chains it is used on this is the cheaper form.
 /// Fills `data.u`, `data.d`, `data.u_scalar` as [`articulate_blocks`] does.
+#[inline(always)]
 fn articulate_low_rank(model: &Model, data: &mut Data, qd: &[f64], tau: &[f64]) -> Result<()> {
     let n = model.n();
     let joints = &model.joints()[..n];
