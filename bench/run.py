@@ -306,7 +306,7 @@ def simulation_cases(quick: bool) -> list[Case]:
     agree(
         "simulation armlab vs MuJoCo actuators", ours("semi_implicit_euler")(), mj_actuators(), 1e-6
     )
-    c = Case("prrr", "PD step 5 s at 1 kHz", 1, 1 if quick else 3)
+    c = Case("prrr", "PD step 5 s at 1 kHz", 1, 2 if quick else 10)
     c.add("armlab", ours("semi_implicit_euler"))
     c.add("armlab rk4", ours("rk4"))
     c.add("mujoco actuators", mj_actuators)

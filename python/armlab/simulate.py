@@ -168,6 +168,8 @@ def _options(
         )
 
     def noise_vec(x: Any, what: str) -> list[float]:
+        if x is None:  # the common case, without numpy
+            return [0.0] * robot.n
         a = np.broadcast_to(np.asarray(0.0 if x is None else x, dtype=float), (robot.n,))
         if not np.isfinite(a).all() or (a < 0).any():
             raise ArgumentError(f"{what}: expected standard deviations >= 0, got {a.tolist()}")

@@ -98,3 +98,40 @@ fn finite_error(what: &str, values: &[f64]) -> Error {
         value: values[index],
     }
 }
+
+/// `dst.copy_from_slice(src)` for the short vectors of the simulation loop: up to 16 values it is
+/// inlined as fixed-size moves (the general copy is a call into the C library, whose cost dominates
+/// for a few values). Panics if the lengths differ, as `copy_from_slice` does.
+#[inline(always)]
+pub(crate) fn copy_small(dst: &mut [f64], src: &[f64]) {
+    macro_rules! fixed {
+        ($($k:literal)*) => {
+            match dst.len() {
+                $($k => {
+                    let d: &mut [f64; $k] = dst.try_into().expect("same length");
+                    let s: &[f64; $k] = src.try_into().expect("same length");
+                    *d = *s;
+                })*
+                _ => dst.copy_from_slice(src),
+            }
+        };
+    }
+    fixed!(1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16);
+}
+
+/// `dst.fill(0.0)` for short vectors, inlined up to 16 values (see [`copy_small`]).
+#[inline(always)]
+pub(crate) fn zero_small(dst: &mut [f64]) {
+    macro_rules! fixed {
+        ($($k:literal)*) => {
+            match dst.len() {
+                $($k => {
+                    let d: &mut [f64; $k] = dst.try_into().expect("same length");
+                    *d = [0.0; $k];
+                })*
+                _ => dst.fill(0.0),
+            }
+        };
+    }
+    fixed!(1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16);
+}

@@ -148,7 +148,7 @@ pub fn step_from<D: Derivative>(
     let n = m / 2;
     let first = |f: &mut D, x: &[f64], out: &mut [f64], evals: &mut u64| -> Result<()> {
         match dx0 {
-            Some(d) => out.copy_from_slice(d),
+            Some(d) => crate::error::copy_small(out, d),
             None => {
                 f.eval(x, out)?;
                 *evals += 1;

@@ -7,7 +7,7 @@ use rayon::prelude::*;
 
 use crate::control::{ControlInput, Controller};
 use crate::data::Data;
-use crate::error::{Error, Result};
+use crate::error::{copy_small, Error, Result};
 use crate::integrate::{step_from, Integrator, IntegratorWork};
 use crate::model::Model;
 use crate::trajectory::Reference;
@@ -414,20 +414,20 @@ pub fn simulate_into(
             }
             controller.saturated(&tau, &tau_cmd);
         }
-        out_q[row.clone()].copy_from_slice(&x[..n]);
-        out_qd[row.clone()].copy_from_slice(&x[n..]);
-        out_tau[row.clone()].copy_from_slice(&tau);
+        copy_small(&mut out_q[row.clone()], &x[..n]);
+        copy_small(&mut out_qd[row.clone()], &x[n..]);
+        copy_small(&mut out_tau[row.clone()], &tau);
         // The state derivative with the held effort plus the hard-stop springs.
         let mut deriv = |s: &[f64], ds: &mut [f64]| -> Result<()> {
             let (q, qd) = s.split_at(n);
             let (dq, dqd) = ds.split_at_mut(n);
-            dq.copy_from_slice(qd);
-            applied.copy_from_slice(&tau);
+            copy_small(dq, qd);
+            copy_small(&mut applied, &tau);
             stop_forces(model, opts.hard_stop, q, qd, &mut applied);
             plant.forward_dynamics(model, &mut data, q, qd, &applied, dqd)
         };
         deriv(&x, &mut dx)?;
-        out_qdd[row.clone()].copy_from_slice(&dx[n..]);
+        copy_small(&mut out_qdd[row.clone()], &dx[n..]);
         if k == steps {
             break;
         }

@@ -8,7 +8,7 @@
 
 use std::f64::consts::PI;
 
-use crate::error::{Error, Result};
+use crate::error::{copy_small, zero_small, Error, Result};
 
 /// A joint-space reference for n joints.
 #[derive(Debug, Clone, PartialEq)]
@@ -317,16 +317,16 @@ impl Reference {
         let n = q.len();
         match self {
             Reference::Constant { q: target } => {
-                q.copy_from_slice(target);
-                qd.fill(0.0);
-                qdd.fill(0.0);
+                copy_small(q, target);
+                zero_small(qd);
+                zero_small(qdd);
             }
             Reference::Step { times, from, to } => {
                 for i in 0..n {
                     q[i] = if t >= times[i] { to[i] } else { from[i] };
                 }
-                qd.fill(0.0);
-                qdd.fill(0.0);
+                zero_small(qd);
+                zero_small(qdd);
             }
             Reference::Ramp { t0, t1, from, to } => {
                 for i in 0..n {
