@@ -341,25 +341,6 @@ proptest! {
         }
     }
 
-    /// Long chains (past the ABA's low-rank form, which serves up to 12 joints): ABA(q, qd,
-    /// RNEA(q, qd, qdd)) = qdd, and ABA agrees with the CRBA route.
-    #[test]
-    fn aba_inverts_rnea_on_long_chains(c in case_strategy_in(13..17)) {
-        let model = c.model();
-        let n = model.n();
-        let kappa = condition(&mass(&model, &c.q), n);
-        for f in [None, Some(&c.wrench[..])] {
-            let tau = rnea(&model, &c.q, &c.qd, &c.x, f);
-            let qdd = aba(&model, &c.q, &c.qd, &tau, f);
-            let tol = 1e-10 * kappa.max(1.0) * scale(&c.x);
-            prop_assert!(max_diff(&qdd, &c.x) < tol, "{} >= {tol}", max_diff(&qdd, &c.x));
-            let mut d = Data::new(&model);
-            let mut qdd2 = vec![0.0; n];
-            dyn_::forward_dynamics_crba(&model, &mut d, &c.q, &c.qd, &tau, f, &mut qdd2).unwrap();
-            prop_assert!(max_diff(&qdd, &qdd2) < tol);
-        }
-    }
-
     /// ABA(q, qd, RNEA(q, qd, qdd)) = qdd with friction and armature, by ABA and by the CRBA route.
     #[test]
     fn aba_inverts_rnea_with_drives(c in driven_case_strategy()) {
@@ -514,9 +495,10 @@ proptest! {
     }
 
     /// ABA(q, qd, RNEA(q, qd, qdd)) = qdd, and the same with a tool wrench; ABA equals the CRBA
-    /// route M^-1 (tau - b).
+    /// route M^-1 (tau - b). Short chains and long ones (past the ABA's low-rank form, which serves
+    /// up to 12 joints).
     #[test]
-    fn aba_inverts_rnea(c in case_strategy()) {
+    fn aba_inverts_rnea(c in prop_oneof![case_strategy(), case_strategy_in(13..17)]) {
         let model = c.model();
         let n = model.n();
         let kappa = condition(&mass(&model, &c.q), n);
