@@ -207,16 +207,15 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     let hz = 0.5 * z;
     let w = 1.0 - hz;
     let cos = w + (((1.0 - w) - hz) + z2 * cp);
-    let (s, c) = if quadrant & 1 == 0 {
-        (sin, cos)
-    } else {
-        (cos, -sin)
-    };
-    if quadrant & 2 == 0 {
-        (s, c)
-    } else {
-        (-s, -c)
-    }
+    // The quadrant by arithmetic, not branches (in a batch the angles, and so a branch, are random):
+    // odd quadrants swap sin and cos, quadrants 2 and 3 flip both signs.
+    let odd = (quadrant & 1) as f64;
+    let even = 1.0 - odd;
+    let sign = 1.0 - 2.0 * ((quadrant >> 1) & 1) as f64;
+    (
+        sign * (even * sin + odd * cos),
+        sign * (even * cos - odd * sin),
+    )
 }
 
 /// The skew-symmetric matrix `[x]` with `[x] y = x × y`.
