@@ -46,7 +46,7 @@ fn main() {
     let q = [0.3, 0.5, -0.4, 0.2];
     let qd = [0.1, 0.2, -0.3, 0.4];
     let mut out = [0.0; 4];
-    // `timing OP N` runs only OP (fk, jacobian, rnea, gravity, aba, crba, plain_rnea, simulate),
+    // `timing OP N` runs only OP (fk, jacobian, rnea, rnea_batch200, gravity, aba, crba, plain_rnea, simulate),
     // N times: for instruction counts under callgrind (bench/instructions.sh).
     let args: Vec<String> = std::env::args().collect();
     let only = args.get(1).cloned();
@@ -79,6 +79,13 @@ fn main() {
     });
     time("rnea", &mut || {
         dynamics::rnea(&model, &mut data, &q, &qd, &qd, None, &mut out).unwrap()
+    });
+    // a batch of 200 states on the calling thread (the batch kernel, crate::lanes); printed per
+    // call of 200 states
+    let q200: Vec<f64> = (0..800).map(|k| (k as f64 * 0.37).sin() * 2.0).collect();
+    let mut out200 = vec![0.0; 800];
+    time("rnea_batch200", &mut || {
+        dynamics::batch::rnea_batch(&model, &q200, &q200, &q200, None, &mut out200).unwrap()
     });
     time("gravity", &mut || {
         dynamics::gravity(&model, &mut data, &q, &mut out).unwrap()

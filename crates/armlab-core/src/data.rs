@@ -1,6 +1,7 @@
 //! The mutable workspace of the algorithms, sized from a [`Model`]. One per thread.
 
 use crate::error::{Error, Result};
+use crate::lanes::{Force4, Se34};
 use crate::model::Model;
 use crate::spatial::{ArticulatedInertia, Force, Motion, RigidInertia, Se3, SpatialMatrix, Vec3};
 
@@ -50,6 +51,10 @@ pub struct Data {
     pub factor: Vec<f64>,
     /// A vector of n values.
     pub tmp: Vec<f64>,
+    /// The batch kernels' frames of [`crate::lanes::LANES`] states at once (`X_i` or `T_0_Ji`).
+    pub frames4: Vec<Se34>,
+    /// The batch kernels' forces of [`crate::lanes::LANES`] states at once.
+    pub f4: Vec<Force4>,
 }
 
 impl Data {
@@ -76,6 +81,8 @@ impl Data {
             mass: vec![0.0; n * n],
             factor: vec![0.0; n * n],
             tmp: vec![0.0; n],
+            frames4: vec![Se34::default(); n],
+            f4: vec![Force4::default(); n],
         }
     }
 
@@ -101,7 +108,9 @@ impl Data {
             && self.u_scalar.len() == n
             && self.mass.len() == n * n
             && self.factor.len() == n * n
-            && self.tmp.len() == n;
+            && self.tmp.len() == n
+            && self.frames4.len() == n
+            && self.f4.len() == n;
         if !ok {
             return Err(self.misfit(n));
         }

@@ -81,11 +81,20 @@ pub fn check_finite(what: &str, values: &[f64]) -> Result<()> {
 }
 
 /// Whether every entry is finite, in one branch-free pass (`x - x` is 0 for a finite x, NaN for an
-/// infinite or NaN one).
+/// infinite or NaN one). Long slices are summed into eight independent accumulators (vector
+/// instructions, no chain of dependent additions); short ones in one.
 #[inline]
 #[allow(clippy::eq_op)]
 pub fn all_finite(values: &[f64]) -> bool {
-    values.iter().fold(0.0, |acc, v| acc + (v - v)) == 0.0
+    let mut chunks = values.chunks_exact(8);
+    let mut acc = [0.0f64; 8];
+    for c in &mut chunks {
+        for (a, v) in acc.iter_mut().zip(c) {
+            *a += v - v;
+        }
+    }
+    let rest = chunks.remainder().iter().fold(0.0, |a, v| a + (v - v));
+    acc.iter().fold(rest, |s, a| s + a) == 0.0
 }
 
 #[cold]

@@ -7,7 +7,8 @@
 use rayon::prelude::*;
 
 use crate::data::Data;
-use crate::error::{check_finite, check_len, Error, Result};
+use crate::error::{all_finite, check_finite, check_len, Error, Result};
+use crate::lanes::{cross3, joint_frames4, sub3, F4, LANES};
 use crate::model::{JointType, Model};
 use crate::spatial::{Se3, Vec3};
 
@@ -157,7 +158,8 @@ pub fn check_batch(what: &str, model: &Model, qs: &[f64]) -> Result<usize> {
             got: format!("{} values", qs.len()),
         });
     }
-    if let Some(k) = qs.iter().position(|v| !v.is_finite()) {
+    if !all_finite(qs) {
+        let k = qs.iter().position(|v| !v.is_finite()).unwrap_or(0);
         return Err(Error::NonFinite {
             what: format!("{what}[{}]", k / n),
             index: k % n,
@@ -174,25 +176,107 @@ where
     F: Fn(&mut Data, &[f64], &mut [f64]) + Sync,
 {
     let n = model.n();
+    for_each_chunk(model, qs, out, out_stride, |data, qc, oc| {
+        for (q, o) in qc.chunks_exact(n).zip(oc.chunks_exact_mut(out_stride)) {
+            f(data, q, o);
+        }
+    });
+}
+
+/// [`for_each_state`] with [`LANES`] states at a time by `four(data, rows of q, rows of out)` (the
+/// batch kernels of [`crate::lanes`]) and the states left over by `one`.
+fn for_each_group<G, F>(
+    model: &Model,
+    qs: &[f64],
+    out: &mut [f64],
+    out_stride: usize,
+    four: G,
+    one: F,
+) where
+    G: Fn(&Model, &mut Data, &[f64], &mut [f64]) + Sync,
+    F: Fn(&mut Data, &[f64], &mut [f64]) + Sync,
+{
+    let n = model.n();
+    let group = |data: &mut Data, qc: &[f64], oc: &mut [f64]| {
+        let whole = qc.len() / (LANES * n) * LANES;
+        let (q4, q1) = qc.split_at(whole * n);
+        let (o4, o1) = oc.split_at_mut(whole * out_stride);
+        for (q, o) in q4
+            .chunks_exact(LANES * n)
+            .zip(o4.chunks_exact_mut(LANES * out_stride))
+        {
+            four(model, data, q, o);
+        }
+        for (q, o) in q1.chunks_exact(n).zip(o1.chunks_exact_mut(out_stride)) {
+            one(data, q, o);
+        }
+    };
+    for_each_chunk(model, qs, out, out_stride, group);
+}
+
+/// Runs `f(data, rows of q, rows of out)` over runs of consecutive states covering the batch, in
+/// parallel (runs of [`CHUNK`]) for large batches.
+fn for_each_chunk<F>(model: &Model, qs: &[f64], out: &mut [f64], out_stride: usize, f: F)
+where
+    F: Fn(&mut Data, &[f64], &mut [f64]) + Sync,
+{
+    let n = model.n();
     let count = qs.len() / n;
     debug_assert_eq!(out.len(), count * out_stride);
     if count < PARALLEL_THRESHOLD {
-        let mut data = Data::new(model);
-        for (q, o) in qs.chunks_exact(n).zip(out.chunks_exact_mut(out_stride)) {
-            f(&mut data, q, o);
-        }
+        f(&mut Data::new(model), qs, out);
     } else {
         qs.par_chunks(CHUNK * n)
             .zip(out.par_chunks_mut(CHUNK * out_stride))
-            .for_each_init(
-                || Data::new(model),
-                |data, (qc, oc)| {
-                    for (q, o) in qc.chunks_exact(n).zip(oc.chunks_exact_mut(out_stride)) {
-                        f(data, q, o);
-                    }
-                },
-            );
+            .for_each_init(|| Data::new(model), |data, (qc, oc)| f(data, qc, oc));
     }
+}
+
+crate::cpu::multiversion! {
+/// The tool pose of [`LANES`] states (`q`: [`LANES`] rows of `n` values), each written row-major
+/// (16 values) into `out`: [`forward_unchecked`] and [`tool_pose`] on several states at once.
+fn fk_lanes(model: &Model, data: &mut Data, q: &[f64], out: &mut [f64]) {
+    let n = model.n();
+    joint_frames4(model, q, &mut data.frames4[..n]);
+    let tool = data.frames4[n - 1].mul_const(model.tool_in_joint_frame());
+    for i in 0..3 {
+        for j in 0..3 {
+            tool.r.cols[j][i].scatter(out, 16, 4 * i + j);
+        }
+        tool.p[i].scatter(out, 16, 4 * i + 3);
+    }
+    for (k, v) in [0.0, 0.0, 0.0, 1.0].into_iter().enumerate() {
+        F4::splat(v).scatter(out, 16, 12 + k);
+    }
+}
+}
+
+crate::cpu::multiversion! {
+/// The Jacobians of [`LANES`] states (`q`: [`LANES`] rows of `n` values) into `out` (rows of
+/// `6 n` values, each 6 x n row-major): [`forward_unchecked`] and [`jacobian_into`] on several
+/// states at once.
+fn jacobian_lanes(model: &Model, data: &mut Data, q: &[f64], frame: JacobianFrame, out: &mut [f64]) {
+    let n = model.n();
+    joint_frames4(model, q, &mut data.frames4[..n]);
+    let tool = data.frames4[n - 1].mul_const(model.tool_in_joint_frame());
+    let stride = 6 * n;
+    for (i, j) in model.joints().iter().enumerate() {
+        let f = &data.frames4[i];
+        let z = f.r.cols[2];
+        let (mut lin, mut ang) = match j.joint_type {
+            JointType::Revolute => (cross3(&z, &sub3(&tool.p, &f.p)), z),
+            JointType::Prismatic => (z, [F4::zero(); 3]),
+        };
+        if frame == JacobianFrame::Tool {
+            lin = tool.r.tr_mul(&lin);
+            ang = tool.r.tr_mul(&ang);
+        }
+        for k in 0..3 {
+            lin[k].scatter(out, stride, k * n + i);
+            ang[k].scatter(out, stride, (k + 3) * n + i);
+        }
+    }
+}
 }
 
 fn check_out(what: &str, out: &[f64], expected: usize) -> Result<()> {
@@ -210,7 +294,7 @@ fn check_out(what: &str, out: &[f64], expected: usize) -> Result<()> {
 pub fn fk_batch(model: &Model, qs: &[f64], out: &mut [f64]) -> Result<()> {
     let count = check_batch("q", model, qs)?;
     check_out("out", out, count * 16)?;
-    for_each_state(model, qs, out, 16, |data, q, o| {
+    for_each_group(model, qs, out, 16, fk_lanes, |data, q, o| {
         forward_unchecked(model, data, q);
         tool_pose(model, data).write_row_major(o);
     });
@@ -241,7 +325,9 @@ pub fn jacobian_batch(
     let count = check_batch("q", model, qs)?;
     let n = model.n();
     check_out("out", out, count * 6 * n)?;
-    for_each_state(model, qs, out, 6 * n, |data, q, o| {
+    let four =
+        |m: &Model, data: &mut Data, q: &[f64], o: &mut [f64]| jacobian_lanes(m, data, q, frame, o);
+    for_each_group(model, qs, out, 6 * n, four, |data, q, o| {
         forward_unchecked(model, data, q);
         jacobian_into(model, data, frame, o);
     });

@@ -15,6 +15,7 @@ pub mod error;
 pub mod ik;
 pub mod integrate;
 pub mod kinematics;
+pub mod lanes;
 pub mod model;
 pub mod simulate;
 pub mod spatial;

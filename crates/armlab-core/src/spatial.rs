@@ -168,8 +168,50 @@ impl Se3 {
 /// stays below 1e-25 |k|), so the latency is short and the same for every angle; beyond that, and
 /// for non-finite x, it defers to [`f64::sin_cos`].
 #[inline(always)]
-#[allow(clippy::excessive_precision)] // the coefficients as published
 pub fn sin_cos(x: f64) -> (f64, f64) {
+    if !sin_cos_in_range(x) {
+        return x.sin_cos();
+    }
+    sin_cos_reduced(x)
+}
+
+/// Whether [`sin_cos`] computes `x` itself: finite and `|x| <= 823550` (about 2^19 pi/2).
+#[inline(always)]
+pub(crate) fn sin_cos_in_range(x: f64) -> bool {
+    x.abs() <= 823_550.0
+}
+
+/// What [`sin_cos_reduced`] needs of a number type: `f64`, or several `f64` processed at once
+/// (`crate::lanes::F4`), with the same IEEE operations lane by lane.
+pub(crate) trait Real:
+    Copy + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self>
+{
+    /// `x` (in every lane).
+    fn splat(x: f64) -> Self;
+    /// From `kb = k + 1.5 * 2^52` (k an integer, |k| < 2^51, held in kb's low mantissa bits):
+    /// `(odd, sign)` with `odd = 1` for odd k (else 0) and `sign = -1` when `k mod 4` is 2 or 3
+    /// (else 1), by bit operations on kb (no integer conversion, which has no vector form in AVX2).
+    fn quadrant(kb: Self) -> (Self, Self);
+}
+
+impl Real for f64 {
+    #[inline(always)]
+    fn splat(x: f64) -> Self {
+        x
+    }
+    #[inline(always)]
+    fn quadrant(kb: f64) -> (f64, f64) {
+        let bits = kb.to_bits();
+        let odd = f64::from_bits(1.0f64.to_bits() & (bits & 1).wrapping_neg());
+        let sign = f64::from_bits(1.0f64.to_bits() | ((bits & 2) << 62));
+        (odd, sign)
+    }
+}
+
+/// The body of [`sin_cos`] for an `x` within [`sin_cos_in_range`] (in every lane).
+#[inline(always)]
+#[allow(clippy::excessive_precision)] // the coefficients as published
+pub(crate) fn sin_cos_reduced<T: Real>(x: T) -> (T, T) {
     // pi/2 = P1 + P1T to about 2^-107 relative.
     const P1: f64 = f64::from_bits(0x3FF9_21FB_5440_0000);
     const P1T: f64 = f64::from_bits(0x3DD0_B461_1A62_6331);
@@ -189,29 +231,27 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
         2.087_572_321_298_174_827_90e-9,
         -1.135_964_755_778_819_482_65e-11,
     ];
-    if x.is_nan() || x.abs() > 823_550.0 {
-        return x.sin_cos();
-    }
-    // Round x 2/pi to the nearest integer by adding and removing 1.5 * 2^52 (no libm call).
+    let c = T::splat;
+    // Round x 2/pi to the nearest integer k by adding and removing 1.5 * 2^52 (no libm call); the
+    // sum also holds k's low bits, the quadrant.
     const SHIFT: f64 = 6_755_399_441_055_744.0;
-    let k = (x * std::f64::consts::FRAC_2_PI + SHIFT) - SHIFT;
-    let y = (x - k * P1) - k * P1T;
-    let quadrant = (k as i64) & 3;
+    let kb = x * c(std::f64::consts::FRAC_2_PI) + c(SHIFT);
+    let k = kb - c(SHIFT);
+    let y = (x - k * c(P1)) - k * c(P1T);
     let z = y * y;
     let z2 = z * z;
     let z4 = z2 * z2;
     // Estrin: S0 + z S1 + ... + z^5 S5 as (S0 + z S1) + z^2 (S2 + z S3) + z^4 (S4 + z S5).
-    let sp = (S[0] + z * S[1]) + z2 * (S[2] + z * S[3]) + z4 * (S[4] + z * S[5]);
+    let sp = (c(S[0]) + z * c(S[1])) + z2 * (c(S[2]) + z * c(S[3])) + z4 * (c(S[4]) + z * c(S[5]));
     let sin = y + z * y * sp;
-    let cp = (C[0] + z * C[1]) + z2 * (C[2] + z * C[3]) + z4 * (C[4] + z * C[5]);
-    let hz = 0.5 * z;
-    let w = 1.0 - hz;
-    let cos = w + (((1.0 - w) - hz) + z2 * cp);
+    let cp = (c(C[0]) + z * c(C[1])) + z2 * (c(C[2]) + z * c(C[3])) + z4 * (c(C[4]) + z * c(C[5]));
+    let hz = c(0.5) * z;
+    let w = c(1.0) - hz;
+    let cos = w + (((c(1.0) - w) - hz) + z2 * cp);
     // The quadrant by arithmetic, not branches (in a batch the angles, and so a branch, are random):
     // odd quadrants swap sin and cos, quadrants 2 and 3 flip both signs.
-    let odd = (quadrant & 1) as f64;
-    let even = 1.0 - odd;
-    let sign = 1.0 - 2.0 * ((quadrant >> 1) & 1) as f64;
+    let (odd, sign) = T::quadrant(kb);
+    let even = c(1.0) - odd;
     (
         sign * (even * sin + odd * cos),
         sign * (even * cos - odd * sin),

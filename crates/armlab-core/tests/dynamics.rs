@@ -479,6 +479,53 @@ proptest! {
         }
     }
 
+    /// The batch kernels (several states side by side, `armlab_core::lanes`) give what one-state
+    /// calls give, bit for bit: RNEA with and without drives, g and C qd + g, on 9 states (two
+    /// groups of four and one left over) of a random chain whose first joints have drives.
+    #[test]
+    fn batch_kernels_equal_single_calls_exactly(
+        c in case_strategy(),
+        drives in prop::collection::vec(drive_strategy(), 0..3),
+        spread in prop::collection::vec(-4.0f64..4.0, 9),
+    ) {
+        let model = c.model_with(&drives);
+        let n = model.n();
+        let rows = spread.len();
+        let shift = |x: &[f64], k: usize, s: f64| -> Vec<f64> {
+            x.iter().enumerate().map(|(i, v)| v + s * (1.0 + (i + k) as f64).sin()).collect()
+        };
+        let mut qs = Vec::new();
+        let mut qds = Vec::new();
+        let mut xs = Vec::new();
+        for (k, s) in spread.iter().enumerate() {
+            qs.extend(shift(&c.q, k, *s));
+            qds.extend(shift(&c.qd, k, 0.5 * s));
+            xs.extend(shift(&c.x, k, 2.0 * s));
+        }
+        let mut tau = vec![0.0; rows * n];
+        let mut rigid = vec![0.0; rows * n];
+        let mut g = vec![0.0; rows * n];
+        let mut b = vec![0.0; rows * n];
+        batch::rnea_batch(&model, &qs, &qds, &xs, None, &mut tau).unwrap();
+        batch::rnea_batch_with(&model, &qs, &qds, &xs, None, &mut rigid, false).unwrap();
+        batch::gravity_batch(&model, &qs, &mut g).unwrap();
+        batch::bias_batch(&model, &qs, &qds, &mut b).unwrap();
+        let mut d = Data::new(&model);
+        let mut one = vec![0.0; n];
+        for k in 0..rows {
+            let r = k * n..(k + 1) * n;
+            let (q, qd, x) = (&qs[r.clone()], &qds[r.clone()], &xs[r.clone()]);
+            dyn_::rnea(&model, &mut d, q, qd, x, None, &mut one).unwrap();
+            prop_assert_eq!(&tau[r.clone()], &one[..]);
+            dyn_::rnea_rigid(&model, &mut d, q, qd, x, None, &mut one).unwrap();
+            prop_assert_eq!(&rigid[r.clone()], &one[..]);
+            dyn_::gravity(&model, &mut d, q, &mut one).unwrap();
+            prop_assert_eq!(&g[r.clone()], &one[..]);
+            dyn_::bias(&model, &mut d, q, qd, &mut one).unwrap();
+            prop_assert_eq!(&b[r.clone()], &one[..]);
+        }
+    }
+
     /// M is symmetric (exactly: both halves are written from one value) and positive definite.
     #[test]
     fn mass_matrix_is_symmetric_positive_definite(c in case_strategy()) {

@@ -148,26 +148,32 @@ proptest! {
         }
     }
 
+    /// Batches (four states at a time by the batch kernels of `armlab_core::lanes`, the rest one by
+    /// one) equal one-state calls bit for bit: 9 states, two groups of four and one left over.
     #[test]
     fn batch_equals_single((rows, modified, q, _qd, tool) in chain_strategy()) {
         let model = build(&rows, conv_of(modified), tool);
         let n = model.n();
-        let count = 3;
-        let qs: Vec<f64> = (0..count).flat_map(|k| q.iter().map(move |v| v + 0.1 * k as f64)).collect();
+        let count = 9;
+        let qs: Vec<f64> = (0..count)
+            .flat_map(|k| q.iter().enumerate().map(move |(i, v)| v + 0.7 * (k as f64 + i as f64).sin()))
+            .collect();
         let mut out = vec![0.0; count * 16];
         kin::fk_batch(&model, &qs, &mut out).unwrap();
-        let mut jout = vec![0.0; count * 6 * n];
-        kin::jacobian_batch(&model, &qs, JacobianFrame::Base, &mut jout).unwrap();
         let mut d = Data::new(&model);
-        for k in 0..count {
-            let t = fk(&model, &qs[k * n..(k + 1) * n]);
-            let mut m = [0.0; 16];
-            t.write_row_major(&mut m);
-            prop_assert_eq!(&out[k * 16..(k + 1) * 16], &m[..]);
-            kin::forward(&model, &mut d, &qs[k * n..(k + 1) * n]).unwrap();
-            let mut j = vec![0.0; 6 * n];
-            kin::jacobian_into(&model, &d, JacobianFrame::Base, &mut j);
-            prop_assert_eq!(&jout[k * 6 * n..(k + 1) * 6 * n], &j[..]);
+        for frame in [JacobianFrame::Base, JacobianFrame::Tool] {
+            let mut jout = vec![0.0; count * 6 * n];
+            kin::jacobian_batch(&model, &qs, frame, &mut jout).unwrap();
+            for k in 0..count {
+                let t = fk(&model, &qs[k * n..(k + 1) * n]);
+                let mut m = [0.0; 16];
+                t.write_row_major(&mut m);
+                prop_assert_eq!(&out[k * 16..(k + 1) * 16], &m[..]);
+                kin::forward(&model, &mut d, &qs[k * n..(k + 1) * n]).unwrap();
+                let mut j = vec![0.0; 6 * n];
+                kin::jacobian_into(&model, &d, frame, &mut j);
+                prop_assert_eq!(&jout[k * 6 * n..(k + 1) * 6 * n], &j[..], "{:?} state {}", frame, k);
+            }
         }
     }
 }

@@ -35,7 +35,8 @@ fn chain(rows: &[(f64, f64, f64, bool)], seed: f64) -> Model {
     b.build().unwrap()
 }
 
-/// FK, Jacobian, RNEA, M, g and ABA of one state, as raw bits.
+/// FK, Jacobian, RNEA, M, g and ABA of one state, and FK, Jacobian, RNEA and g of a batch of
+/// four, as raw bits.
 fn everything(model: &Model, q: &[f64], qd: &[f64], x: &[f64]) -> Vec<u64> {
     let n = model.n();
     let mut d = Data::new(model);
@@ -66,6 +67,24 @@ fn everything(model: &Model, q: &[f64], qd: &[f64], x: &[f64]) -> Vec<u64> {
     out.extend_from_slice(&tau);
     dynamics::aba(model, &mut d, q, qd, x, None, &mut tau).unwrap();
     out.extend_from_slice(&tau);
+    // the batch kernels (four states side by side) on four nearby states
+    let rows = |x: &[f64]| -> Vec<f64> {
+        (0..4)
+            .flat_map(|k| x.iter().map(move |v| v + 0.3 * k as f64))
+            .collect()
+    };
+    let (qs, qds, xs) = (rows(q), rows(qd), rows(x));
+    let mut t4 = vec![0.0; 64];
+    kinematics::fk_batch(model, &qs, &mut t4).unwrap();
+    out.extend_from_slice(&t4);
+    let mut j4 = vec![0.0; 24 * n];
+    kinematics::jacobian_batch(model, &qs, JacobianFrame::Tool, &mut j4).unwrap();
+    out.extend_from_slice(&j4);
+    let mut tau4 = vec![0.0; 4 * n];
+    dynamics::batch::rnea_batch(model, &qs, &qds, &xs, None, &mut tau4).unwrap();
+    out.extend_from_slice(&tau4);
+    dynamics::batch::gravity_batch(model, &qs, &mut tau4).unwrap();
+    out.extend_from_slice(&tau4);
     out.iter().map(|v| v.to_bits()).collect()
 }
 

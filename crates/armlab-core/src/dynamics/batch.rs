@@ -8,6 +8,7 @@ use rayon::prelude::*;
 use crate::data::Data;
 use crate::error::{Error, Result};
 use crate::kinematics::check_batch;
+use crate::lanes::LANES;
 use crate::model::Model;
 use crate::spatial::Force;
 
@@ -16,7 +17,7 @@ use super::coriolis::coriolis_unchecked;
 use super::crba::crba_unchecked;
 use super::energy::{kinetic_unchecked, potential_unchecked};
 use super::minv::minv_unchecked;
-use super::rnea::{add_drive, rnea_unchecked};
+use super::rnea::{add_drive, rnea_lanes_unchecked, rnea_unchecked};
 use super::{check_out, check_result};
 
 /// Below this many states a batch runs on the calling thread only.
@@ -36,27 +37,78 @@ pub fn for_each_row<F>(
 where
     F: Fn(&mut Data, usize, &mut [f64]) -> Result<()> + Sync,
 {
+    for_each_chunk(model, count, out, stride, |data, first, oc| {
+        for (k, o) in oc.chunks_exact_mut(stride).enumerate() {
+            f(data, first + k, o)?;
+        }
+        Ok(())
+    })
+}
+
+/// Runs `f(data, first_row, out_rows)` over consecutive runs of rows (up to [`CHUNK`] of them) that
+/// cover a batch of `count` states, in parallel for large batches; stops at the first error.
+fn for_each_chunk<F>(
+    model: &Model,
+    count: usize,
+    out: &mut [f64],
+    stride: usize,
+    f: F,
+) -> Result<()>
+where
+    F: Fn(&mut Data, usize, &mut [f64]) -> Result<()> + Sync,
+{
     check_out("out", out, count * stride)?;
     if count < PARALLEL_THRESHOLD {
-        let mut data = Data::new(model);
-        for (k, o) in out.chunks_exact_mut(stride).enumerate() {
-            f(&mut data, k, o)?;
-        }
-        return Ok(());
+        return f(&mut Data::new(model), 0, out);
     }
     // One workspace per rayon job (not per chunk): `try_for_each_init` makes it when a thread
     // starts on a share of the chunks.
     out.par_chunks_mut(CHUNK * stride)
         .enumerate()
-        .try_for_each_init(
-            || Data::new(model),
-            |data, (c, oc)| {
-                for (k, o) in oc.chunks_exact_mut(stride).enumerate() {
-                    f(data, c * CHUNK + k, o)?;
-                }
-                Ok(())
-            },
-        )
+        .try_for_each_init(|| Data::new(model), |data, (c, oc)| f(data, c * CHUNK, oc))
+}
+
+/// RNEA (or its special cases, `None` standing for zero `qd` or `qdd`) of the rows `first..` of a
+/// batch into `out` (as many rows as it holds): [`LANES`] states at a time by the batch kernel
+/// ([`rnea_lanes_unchecked`]), the rest one by one; then the drives (if `drive`) and the check.
+#[allow(clippy::too_many_arguments)]
+fn rnea_rows(
+    model: &Model,
+    data: &mut Data,
+    first: usize,
+    qs: &[f64],
+    qds: Option<&[f64]>,
+    qdds: Option<&[f64]>,
+    drive: bool,
+    what: &str,
+    out: &mut [f64],
+) -> Result<()> {
+    let n = model.n();
+    let rows = out.len() / n;
+    let mut k = 0;
+    while k < rows {
+        let m = if rows - k >= LANES { LANES } else { 1 };
+        let r = (first + k) * n..(first + k + m) * n;
+        let (q, qd, qdd) = (
+            &qs[r.clone()],
+            qds.map(|x| &x[r.clone()]),
+            qdds.map(|x| &x[r]),
+        );
+        let o = &mut out[k * n..(k + m) * n];
+        if m == LANES {
+            rnea_lanes_unchecked(model, data, q, qd, qdd, o);
+        } else {
+            rnea_unchecked(model, data, q, qd, qdd, None, o);
+        }
+        if drive && !model.ideal_drives() {
+            for (j, oj) in o.chunks_exact_mut(n).enumerate() {
+                let rj = j * n..(j + 1) * n;
+                add_drive(model, qd.map(|x| &x[rj.clone()]), qdd.map(|x| &x[rj]), oj);
+            }
+        }
+        k += m;
+    }
+    check_result(what, out)
 }
 
 /// Checks batches of joint vectors that must have the same number of rows; returns it.
@@ -153,6 +205,21 @@ pub fn rnea_batch_with(
     let count = rows(model, &[("q", qs), ("qd", qds), ("qdd", qdds)])?;
     let w = wrenches(f_tool, count)?;
     let n = model.n();
+    if let Wrenches::None = w {
+        return for_each_chunk(model, count, out, n, |data, first, o| {
+            rnea_rows(
+                model,
+                data,
+                first,
+                qs,
+                Some(qds),
+                Some(qdds),
+                drive,
+                "tau",
+                o,
+            )
+        });
+    }
     for_each_row(model, count, out, n, |data, k, o| {
         let fk = w.get(k);
         let (q, qd, qdd) = (row(qs, n, k), row(qds, n, k), row(qdds, n, k));
@@ -167,28 +234,16 @@ pub fn rnea_batch_with(
 /// `C qd + g` of a batch into `out` (`N * n`).
 pub fn bias_batch(model: &Model, qs: &[f64], qds: &[f64], out: &mut [f64]) -> Result<()> {
     let count = rows(model, &[("q", qs), ("qd", qds)])?;
-    let n = model.n();
-    for_each_row(model, count, out, n, |data, k, o| {
-        rnea_unchecked(
-            model,
-            data,
-            row(qs, n, k),
-            Some(row(qds, n, k)),
-            None,
-            None,
-            o,
-        );
-        check_result("bias", o)
+    for_each_chunk(model, count, out, model.n(), |data, first, o| {
+        rnea_rows(model, data, first, qs, Some(qds), None, false, "bias", o)
     })
 }
 
 /// `g(q)` of a batch into `out` (`N * n`).
 pub fn gravity_batch(model: &Model, qs: &[f64], out: &mut [f64]) -> Result<()> {
     let count = rows(model, &[("q", qs)])?;
-    let n = model.n();
-    for_each_row(model, count, out, n, |data, k, o| {
-        rnea_unchecked(model, data, row(qs, n, k), None, None, None, o);
-        check_result("g", o)
+    for_each_chunk(model, count, out, model.n(), |data, first, o| {
+        rnea_rows(model, data, first, qs, None, None, false, "g", o)
     })
 }
 
