@@ -10,10 +10,10 @@ count() {
     valgrind --tool=callgrind --callgrind-out-file=/dev/null "$bin" "$1" "$2" 2>&1 |
         sed -n 's/.*Collected : \([0-9]*\).*/\1/p'
 }
-for op in fk jacobian rnea plain_rnea gravity crba aba simulate; do
+for op in fk jacobian rnea plain_rnea gravity crba aba simulate simulate_rk4; do
     a=$(count "$op" "$n")
     b=$(count "$op" $((2 * n)))
     unit=call
-    [ "$op" = simulate ] && unit="step (one 1 ms step of the 5 s PD run)"
+    case $op in simulate*) unit="step (one 1 ms step of the 5 s PD run)" ;; esac
     echo "$op: $(((b - a) / n)) instructions per $unit"
 done

@@ -46,8 +46,8 @@ fn main() {
     let q = [0.3, 0.5, -0.4, 0.2];
     let qd = [0.1, 0.2, -0.3, 0.4];
     let mut out = [0.0; 4];
-    // `timing OP N` runs only OP (fk, jacobian, rnea, rnea_batch200, gravity, aba, crba, plain_rnea, simulate),
-    // N times: for instruction counts under callgrind (bench/instructions.sh).
+    // `timing OP N` runs only OP (fk, jacobian, rnea, rnea_batch200, gravity, aba, fd_crba, crba,
+    // plain_rnea, simulate, simulate_rk4), N times: for instruction counts under callgrind (bench/instructions.sh).
     let args: Vec<String> = std::env::args().collect();
     let only = args.get(1).cloned();
     let n: usize = args
@@ -93,6 +93,9 @@ fn main() {
     time("aba", &mut || {
         dynamics::aba(&model, &mut data, &q, &qd, &qd, None, &mut out).unwrap()
     });
+    time("fd_crba", &mut || {
+        dynamics::forward_dynamics_crba(&model, &mut data, &q, &qd, &qd, None, &mut out).unwrap()
+    });
     plain::assert_agrees(&model, &q, &qd, &qd);
     let (plain, g) = plain_joints(&model);
     time("plain_rnea", &mut || {
@@ -103,7 +106,6 @@ fn main() {
         dynamics::mass_matrix(&model, &mut data, &q, &mut m).unwrap()
     });
     let mut opts = SimOptions::new(4);
-    opts.integrator = armlab_core::integrate::Integrator::SemiImplicitEuler;
     opts.hard_stop = armlab_core::simulate::HardStop::None;
     let reference = Reference::Constant {
         q: vec![0.4, 0.5, -0.5, 0.5],
@@ -114,7 +116,17 @@ fn main() {
     } else {
         20
     };
-    if wanted("simulate") {
+    for (op, integrator) in [
+        (
+            "simulate",
+            armlab_core::integrate::Integrator::SemiImplicitEuler,
+        ),
+        ("simulate_rk4", armlab_core::integrate::Integrator::Rk4),
+    ] {
+        if !wanted(op) {
+            continue;
+        }
+        opts.integrator = integrator;
         let t0 = Instant::now();
         for _ in 0..runs {
             let mut pd = Pd::new(
@@ -131,7 +143,7 @@ fn main() {
             );
         }
         println!(
-            "simulate 5 s at 1 kHz (Euler): {:.2} ms",
+            "{op} 5 s at 1 kHz ({integrator:?}): {:.2} ms",
             t0.elapsed().as_secs_f64() * 1e3 / runs as f64
         );
     }

@@ -41,7 +41,7 @@ pub struct Data {
     pub weights: Vec<f64>,
     /// `U_i = I^A_i S_i` of the ABA.
     pub u: Vec<Force>,
-    /// `D_i = S_i^T U_i` of the ABA.
+    /// `1 / D_i`, `D_i = S_i^T U_i`, of the ABA.
     pub d: Vec<f64>,
     /// `u_i = tau_i - S_i^T p^A_i` of the ABA.
     pub u_scalar: Vec<f64>,

@@ -100,7 +100,7 @@ pub(crate) fn aba_unchecked(
     let mut a = gravity_acceleration(model);
     for i in 0..n {
         let a_prime = frames[i].inv_act_motion(&a) + cs[i];
-        let qdd_i = (uss[i] - a_prime.dot(&us[i])) / ds[i];
+        let qdd_i = (uss[i] - a_prime.dot(&us[i])) * ds[i];
         qdd[i] = qdd_i;
         a = a_prime;
         add_subspace(&mut a, joints[i].joint_type, qdd_i);
@@ -114,7 +114,7 @@ pub(crate) fn aba_unchecked(
 const LOW_RANK_MAX: usize = 12;
 
 /// Pass 2 with each `I^A_i` a 6x6 matrix in 3x3 blocks, moved to the parent by a congruence
-/// ([`crate::spatial::Se3::act_articulated`]). Fills `data.u`, `data.d`, `data.u_scalar`.
+/// ([`crate::spatial::Se3::act_articulated`]). Fills `data.u`, `data.d` (`1 / D_i`), `data.u_scalar`.
 #[inline(always)]
 fn articulate_blocks(model: &Model, data: &mut Data, qd: &[f64], tau: &[f64]) -> Result<()> {
     let n = model.n();
@@ -155,13 +155,14 @@ fn articulate_blocks(model: &Model, data: &mut Data, qd: &[f64], tau: &[f64]) ->
                 joints[i].drive.friction(qd[i])
             };
             let u_i = tau[i] - friction - project(jt, &ps[i]);
+            let inv_d = 1.0 / d;
             us[i] = u;
-            ds[i] = d;
+            ds[i] = inv_d;
             uss[i] = u_i;
             if i > 0 {
                 // Remove what joint i absorbs, then hand the rest to the parent.
                 let ia_rest = ia.sub_outer(&u, d);
-                let pa = ps[i] + ia_rest.mul_motion(&cs[i]) + u * (u_i / d);
+                let pa = ps[i] + ia_rest.mul_motion(&cs[i]) + u * (u_i * inv_d);
                 let x = &frames[i];
                 let ia_parent = x.act_articulated(&ia_rest);
                 let pa_parent = x.act_force(&pa);
@@ -212,19 +213,21 @@ fn articulate_low_rank(model: &Model, data: &mut Data, qd: &[f64], tau: &[f64]) 
             joints[i].drive.friction(qd[i])
         };
         let u_i = tau[i] - friction - project(jt, &pa);
+        // 1 / D once: the divisions would sit on the dependency chains of both passes.
+        let inv_d = 1.0 / d;
         us[i] = u;
-        ds[i] = d;
+        ds[i] = inv_d;
         uss[i] = u_i;
         if i > 0 {
             // p^a = p^A + I^a c + U u / D, with I^a = I^A - U U^T / D.
             let c = &cs[i];
-            let mut ia_c = composite.mul_motion(c) - u * (c.dot(&u) / d);
+            let mut ia_c = composite.mul_motion(c) - u * (c.dot(&u) * inv_d);
             for (y, w) in terms[..k].iter().zip(&weights[..k]) {
                 ia_c -= *y * (w * c.dot(y));
             }
-            let pa_rest = pa + ia_c + u * (u_i / d);
+            let pa_rest = pa + ia_c + u * (u_i * inv_d);
             terms[k] = u;
-            weights[k] = 1.0 / d;
+            weights[k] = inv_d;
             k += 1;
             // Everything into the parent's frame.
             let x = &frames[i];
