@@ -1,11 +1,13 @@
 //! Run-time selection of a copy of the hot paths compiled for the CPU's wider vector units.
 //!
 //! [`multiversion!`] defines a function twice from one body: as written (for the baseline x86-64
-//! or any other target) and, on x86-64, once more with AVX2 enabled, and calls the AVX2 copy when
-//! the CPU has it (checked at run time, cached by the standard library). Both copies perform the
-//! same IEEE operations in the same order (Rust never fuses a multiply and an add, and the
-//! vectoriser does not reassociate), so their results are identical bit for bit; the AVX2 copy only
-//! needs fewer instructions (three-operand forms, wider registers).
+//! or any other target) and, on x86-64, once more with AVX2 and FMA enabled, and calls that copy
+//! when the CPU has both (checked at run time, cached by the standard library). Both copies perform
+//! the same IEEE operations in the same order, so their results are identical bit for bit: Rust
+//! never fuses a multiply and an add on its own and the vectoriser does not reassociate, and where
+//! the kernels fuse one on purpose ([`f64::mul_add`], one rounding) the baseline copy calls the C
+//! library's `fma`, which rounds the same way. The AVX2 copy needs fewer instructions (fused
+//! multiply-adds, three-operand forms, wider registers).
 
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -17,13 +19,15 @@ pub fn set_baseline_only(on: bool) {
     BASELINE_ONLY.store(on, Ordering::Relaxed);
 }
 
-/// Whether the AVX2 copies are used: the CPU has AVX2 (x86-64 only; cached after the first call)
-/// and [`set_baseline_only`] is off.
+/// Whether the AVX2 copies are used: the CPU has AVX2 and FMA (x86-64 only; cached after the
+/// first call) and [`set_baseline_only`] is off.
 #[inline(always)]
 pub fn has_avx2() -> bool {
     #[cfg(target_arch = "x86_64")]
     {
-        !BASELINE_ONLY.load(Ordering::Relaxed) && std::arch::is_x86_feature_detected!("avx2")
+        !BASELINE_ONLY.load(Ordering::Relaxed)
+            && std::arch::is_x86_feature_detected!("avx2")
+            && std::arch::is_x86_feature_detected!("fma")
     }
     #[cfg(not(target_arch = "x86_64"))]
     {
@@ -44,7 +48,7 @@ macro_rules! multiversion {
             fn generic($($arg: $ty),*) $(-> $ret)? $body
             #[cfg(target_arch = "x86_64")]
             {
-                #[target_feature(enable = "avx2")]
+                #[target_feature(enable = "avx2,fma")]
                 #[allow(clippy::too_many_arguments)]
                 unsafe fn avx2($($arg: $ty),*) $(-> $ret)? {
                     generic($($arg),*)

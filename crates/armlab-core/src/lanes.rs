@@ -8,8 +8,9 @@
 //! [`Motion4`], [`Force4`]) mirror those of [`crate::spatial`] (linear part first), and
 //! [`parent_frame4`] is [`crate::dynamics::parent_frame`] on four joint values.
 //!
-//! The results agree with the one-state algorithms to rounding: the operations are the same, but
-//! the order of some sums differs from that of the matrix library.
+//! Each kernel performs the operations of its one-state algorithm in the same order (the fused
+//! multiply-adds of the dynamics included: the `*_fused` helpers mirror those of
+//! [`crate::spatial`]), so a batch gives the one-state results bit for bit; the tests check it.
 
 use std::ops::{Add, AddAssign, Mul, Neg, Sub};
 
@@ -74,6 +75,19 @@ impl F4 {
     #[inline(always)]
     pub fn zero() -> F4 {
         F4([0.0; LANES])
+    }
+
+    /// `self * b + c` in each lane with one rounding ([`f64::mul_add`]), as the one-state
+    /// kernels of [`crate::spatial`] compute it.
+    #[inline(always)]
+    pub fn mul_add(self, b: F4, c: F4) -> F4 {
+        let (x, y, z) = (self.0, b.0, c.0);
+        F4([
+            x[0].mul_add(y[0], z[0]),
+            x[1].mul_add(y[1], z[1]),
+            x[2].mul_add(y[2], z[2]),
+            x[3].mul_add(y[3], z[3]),
+        ])
     }
 
     /// Lane k from `x[k * stride + i]`: value `i` of [`LANES`] consecutive rows of `stride` values.
@@ -171,6 +185,32 @@ pub fn cross3_const(c: &Vec3, b: &V3) -> V3 {
     ]
 }
 
+/// `a · b` with fused multiply-adds, as [`crate::spatial::dot3`].
+#[inline(always)]
+pub fn dot3_fused(a: &V3, b: &V3) -> F4 {
+    a[0].mul_add(b[0], a[1].mul_add(b[1], a[2] * b[2]))
+}
+
+/// `c + a × b` with fused multiply-adds, as [`crate::spatial::cross_add`].
+#[inline(always)]
+pub fn cross_add3(a: &V3, b: &V3, c: &V3) -> V3 {
+    [
+        a[1].mul_add(b[2], (-a[2]).mul_add(b[1], c[0])),
+        a[2].mul_add(b[0], (-a[0]).mul_add(b[2], c[1])),
+        a[0].mul_add(b[1], (-a[1]).mul_add(b[0], c[2])),
+    ]
+}
+
+/// `a × b` with fused multiply-adds, as [`crate::spatial::cross3`].
+#[inline(always)]
+pub fn cross3_fused(a: &V3, b: &V3) -> V3 {
+    [
+        a[1].mul_add(b[2], -(a[2] * b[1])),
+        a[2].mul_add(b[0], -(a[0] * b[2])),
+        a[0].mul_add(b[1], -(a[1] * b[0])),
+    ]
+}
+
 /// A constant vector in every lane.
 #[inline(always)]
 pub fn splat3(c: &Vec3) -> V3 {
@@ -201,6 +241,22 @@ impl Rot4 {
     pub fn tr_mul(&self, v: &V3) -> V3 {
         let c = &self.cols;
         [dot3(&c[0], v), dot3(&c[1], v), dot3(&c[2], v)]
+    }
+
+    /// `R v` with fused multiply-adds, as [`crate::spatial::mat_vec`].
+    #[inline(always)]
+    pub fn mul_fused(&self, v: &V3) -> V3 {
+        let c = &self.cols;
+        let row = |i: usize| c[2][i].mul_add(v[2], c[1][i].mul_add(v[1], c[0][i] * v[0]));
+        [row(0), row(1), row(2)]
+    }
+
+    /// `R^T v` with fused multiply-adds, as [`crate::spatial::mat_tr_vec`].
+    #[inline(always)]
+    pub fn tr_mul_fused(&self, v: &V3) -> V3 {
+        let c = &self.cols;
+        let col = |j: usize| c[j][2].mul_add(v[2], c[j][1].mul_add(v[1], c[j][0] * v[0]));
+        [col(0), col(1), col(2)]
     }
 
     /// `R B` for a constant rotation (or any 3x3 matrix) `B`.
@@ -292,17 +348,17 @@ impl Se34 {
     #[inline(always)]
     pub fn inv_act_motion(&self, m: &Motion4) -> Motion4 {
         Motion4 {
-            v: self.r.tr_mul(&sub3(&m.v, &cross3(&self.p, &m.w))),
-            w: self.r.tr_mul(&m.w),
+            v: self.r.tr_mul_fused(&cross_add3(&m.w, &self.p, &m.v)),
+            w: self.r.tr_mul_fused(&m.w),
         }
     }
 
     /// A force in B coordinates, expressed in A: `f_A = R f`, `n_A = R n + p × f_A`.
     #[inline(always)]
     pub fn act_force(&self, f: &Force4) -> Force4 {
-        let fa = self.r.mul(&f.f);
+        let fa = self.r.mul_fused(&f.f);
         Force4 {
-            n: add3(&self.r.mul(&f.n), &cross3(&self.p, &fa)),
+            n: cross_add3(&self.p, &fa, &self.r.mul_fused(&f.n)),
             f: fa,
         }
     }
@@ -391,8 +447,8 @@ impl Motion4 {
     #[inline(always)]
     pub fn cross_force(&self, f: &Force4) -> Force4 {
         Force4 {
-            f: cross3(&self.w, &f.f),
-            n: add3(&cross3(&self.w, &f.n), &cross3(&self.v, &f.f)),
+            f: cross3_fused(&self.w, &f.f),
+            n: cross_add3(&self.v, &f.f, &cross3_fused(&self.w, &f.n)),
         }
     }
 
@@ -438,11 +494,13 @@ impl Force4 {
 pub fn inertia_mul_motion(i: &RigidInertia, m: &Motion4) -> Force4 {
     let ibar = &i.ibar;
     let w = &m.w;
-    let row = |r: usize| w[0] * ibar[(r, 0)] + w[1] * ibar[(r, 1)] + w[2] * ibar[(r, 2)];
+    let c = |r: usize, k: usize| F4::splat(ibar[(r, k)]);
+    let row = |r: usize| c(r, 2).mul_add(w[2], c(r, 1).mul_add(w[1], c(r, 0) * w[0]));
     let iw = [row(0), row(1), row(2)];
+    let h = splat3(&i.h);
     Force4 {
-        f: sub3(&scale3(&m.v, i.mass), &cross3_const(&i.h, &m.w)),
-        n: add3(&iw, &cross3_const(&i.h, &m.v)),
+        f: cross_add3(&m.w, &h, &scale3(&m.v, i.mass)),
+        n: cross_add3(&h, &m.v, &iw),
     }
 }
 

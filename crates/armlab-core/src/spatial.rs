@@ -17,6 +17,46 @@ pub type Vec6 = Vector6<f64>;
 /// 6x6 matrix of f64 in the linear-first block layout.
 pub type Mat6 = Matrix6<f64>;
 
+/// `a · b` with fused multiply-adds.
+#[inline(always)]
+pub(crate) fn dot3(a: &Vec3, b: &Vec3) -> f64 {
+    a[0].mul_add(b[0], a[1].mul_add(b[1], a[2] * b[2]))
+}
+
+/// `R x` with fused multiply-adds, column by column.
+#[inline(always)]
+pub(crate) fn mat_vec(r: &Mat3, x: &Vec3) -> Vec3 {
+    let f = |i: usize| r[(i, 2)].mul_add(x[2], r[(i, 1)].mul_add(x[1], r[(i, 0)] * x[0]));
+    Vec3::new(f(0), f(1), f(2))
+}
+
+/// `R^T x` with fused multiply-adds.
+#[inline(always)]
+pub(crate) fn mat_tr_vec(r: &Mat3, x: &Vec3) -> Vec3 {
+    let f = |j: usize| r[(2, j)].mul_add(x[2], r[(1, j)].mul_add(x[1], r[(0, j)] * x[0]));
+    Vec3::new(f(0), f(1), f(2))
+}
+
+/// `c + a × b` with fused multiply-adds.
+#[inline(always)]
+pub(crate) fn cross_add(a: &Vec3, b: &Vec3, c: &Vec3) -> Vec3 {
+    Vec3::new(
+        a[1].mul_add(b[2], (-a[2]).mul_add(b[1], c[0])),
+        a[2].mul_add(b[0], (-a[0]).mul_add(b[2], c[1])),
+        a[0].mul_add(b[1], (-a[1]).mul_add(b[0], c[2])),
+    )
+}
+
+/// `a × b` with fused multiply-adds.
+#[inline(always)]
+pub(crate) fn cross3(a: &Vec3, b: &Vec3) -> Vec3 {
+    Vec3::new(
+        a[1].mul_add(b[2], -(a[2] * b[1])),
+        a[2].mul_add(b[0], -(a[0] * b[2])),
+        a[0].mul_add(b[1], -(a[1] * b[0])),
+    )
+}
+
 /// A rigid transform `T_A_B`: the pose of frame B in frame A, `p_A = R p_B + p`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Se3 {
@@ -267,11 +307,17 @@ pub fn skew(x: &Vec3) -> Mat3 {
 /// `R S R^T` for a symmetric `S`, the upper half computed and mirrored (45 products, not 54).
 #[inline(always)]
 pub fn rotate_sym(r: &Mat3, s: &Mat3) -> Mat3 {
-    let t = r * s;
+    let mut t = Mat3::zeros();
+    for j in 0..3 {
+        t.set_column(j, &mat_vec(r, &s.column(j).into_owned()));
+    }
     let mut out = Mat3::zeros();
     for i in 0..3 {
         for j in i..3 {
-            let x = t[(i, 0)] * r[(j, 0)] + t[(i, 1)] * r[(j, 1)] + t[(i, 2)] * r[(j, 2)];
+            let x = t[(i, 2)].mul_add(
+                r[(j, 2)],
+                t[(i, 1)].mul_add(r[(j, 1)], t[(i, 0)] * r[(j, 0)]),
+            );
             out[(i, j)] = x;
             out[(j, i)] = x;
         }
@@ -412,15 +458,18 @@ impl Motion {
     #[inline]
     pub fn cross_force(&self, f: &Force) -> Force {
         Force {
-            f: self.w.cross(&f.f),
-            n: self.w.cross(&f.n) + self.v.cross(&f.f),
+            f: cross3(&self.w, &f.f),
+            n: cross_add(&self.v, &f.f, &cross3(&self.w, &f.n)),
         }
     }
 
     /// The power (scalar product) of this motion with a force: `v · f + w · n`.
     #[inline]
     pub fn dot(&self, f: &Force) -> f64 {
-        self.v.dot(&f.f) + self.w.dot(&f.n)
+        self.v[0].mul_add(
+            f.f[0],
+            self.v[1].mul_add(f.f[1], self.v[2].mul_add(f.f[2], dot3(&self.w, &f.n))),
+        )
     }
 
     /// The 6x6 matrix of `m -> self × m` (`crm`), linear-first blocks `[[w], [v]; 0, [w]]`.
@@ -576,8 +625,8 @@ impl Se3 {
     #[inline]
     pub fn inv_act_motion(&self, m: &Motion) -> Motion {
         Motion {
-            v: self.r.tr_mul(&(m.v - self.p.cross(&m.w))),
-            w: self.r.tr_mul(&m.w),
+            v: mat_tr_vec(&self.r, &cross_add(&m.w, &self.p, &m.v)),
+            w: mat_tr_vec(&self.r, &m.w),
         }
     }
 
@@ -585,10 +634,10 @@ impl Se3 {
     /// (Featherstone 2008, sec. 2.8, `X*_A_B`).
     #[inline]
     pub fn act_force(&self, f: &Force) -> Force {
-        let fa = self.r * f.f;
+        let fa = mat_vec(&self.r, &f.f);
         Force {
             f: fa,
-            n: self.r * f.n + self.p.cross(&fa),
+            n: cross_add(&self.p, &fa, &mat_vec(&self.r, &f.n)),
         }
     }
 
@@ -607,13 +656,15 @@ impl Se3 {
     /// `[a][b] = b a^T - (a·b) 1`), the symmetric half only.
     #[inline(always)]
     pub fn act_inertia(&self, i: &RigidInertia) -> RigidInertia {
-        let hr = self.r * i.h;
+        let hr = mat_vec(&self.r, &i.h);
         let (p, m) = (&self.p, i.mass);
         let mut ibar = rotate_sym(&self.r, &i.ibar);
-        let diag = 2.0 * hr.dot(p) + m * p.dot(p);
+        let diag = m.mul_add(dot3(p, p), 2.0 * dot3(&hr, p));
+        let mp = p * m;
         for r in 0..3 {
             for c in r..3 {
-                let mut x = ibar[(r, c)] - p[r] * hr[c] - hr[r] * p[c] - m * p[r] * p[c];
+                let y = hr[r].mul_add(p[c], mp[r] * p[c]);
+                let mut x = (-p[r]).mul_add(hr[c], ibar[(r, c)]) - y;
                 if r == c {
                     x += diag;
                 }
@@ -623,7 +674,7 @@ impl Se3 {
         }
         RigidInertia {
             mass: m,
-            h: hr + p * m,
+            h: hr + mp,
             ibar,
         }
     }
@@ -714,8 +765,8 @@ impl RigidInertia {
     #[inline]
     pub fn mul_motion(&self, m: &Motion) -> Force {
         Force {
-            f: m.v * self.mass - self.h.cross(&m.w),
-            n: self.ibar * m.w + self.h.cross(&m.v),
+            f: cross_add(&m.w, &self.h, &(m.v * self.mass)),
+            n: cross_add(&self.h, &m.v, &mat_vec(&self.ibar, &m.w)),
         }
     }
 

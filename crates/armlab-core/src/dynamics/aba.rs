@@ -20,12 +20,11 @@
 use crate::data::Data;
 use crate::error::{Error, Result};
 use crate::model::{JointType, Model};
-use crate::spatial::{ArticulatedInertia, Force, Motion, RigidInertia};
+use crate::spatial::{mat_tr_vec, ArticulatedInertia, Force, Motion, RigidInertia, Vec3};
 
 use super::{
-    add_subspace, check_inputs, check_out, check_result, check_wrench, cross_subspace,
-    gravity_acceleration, inertia_times_subspace, place_parent_frames, project,
-    tool_wrench_in_last_frame,
+    add_subspace, along, check_inputs, check_out, check_result, check_wrench, cross_subspace,
+    inertia_times_subspace, place_parent_frames, project, tool_wrench_in_last_frame,
 };
 
 /// Joint accelerations `qdd` (m/s^2 or rad/s^2) into `qdd` (`n` values) for torques `tau` (N or N m)
@@ -69,8 +68,11 @@ pub(crate) fn aba_unchecked(
     {
         let frames = &data.parent_frames[..n];
         let (cs, ps) = (&mut data.a[..n], &mut data.f[..n]);
-        let mut v = Motion::zero();
-        for i in 0..n {
+        // The first body moves with its joint alone: v_1 = S qd_1, c_1 = 0.
+        let mut v = along(joints[0].joint_type, qd[0]);
+        cs[0] = Motion::zero();
+        ps[0] = v.cross_force(&inertias[0].mul_motion(&v));
+        for i in 1..n {
             let jt = joints[i].joint_type;
             v = frames[i].inv_act_motion(&v);
             // c_i = v_i × S qd_i (the S qd × S qd part is zero).
@@ -97,9 +99,14 @@ pub(crate) fn aba_unchecked(
         &data.d[..n],
         &data.u_scalar[..n],
     );
-    let mut a = gravity_acceleration(model);
+    // a_0 = -a_g is a pure linear acceleration, and c_1 = 0.
+    let mut a = Motion::new(mat_tr_vec(&frames[0].r, &-model.gravity()), Vec3::zeros());
     for i in 0..n {
-        let a_prime = frames[i].inv_act_motion(&a) + cs[i];
+        let a_prime = if i == 0 {
+            a
+        } else {
+            frames[i].inv_act_motion(&a) + cs[i]
+        };
         let qdd_i = (uss[i] - a_prime.dot(&us[i])) * ds[i];
         qdd[i] = qdd_i;
         a = a_prime;

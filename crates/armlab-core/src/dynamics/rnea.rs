@@ -25,7 +25,7 @@ use crate::data::Data;
 use crate::error::Result;
 use crate::lanes::{inertia_mul_motion, parent_frame4, splat3, Force4, Motion4, F4};
 use crate::model::Model;
-use crate::spatial::{Force, Motion};
+use crate::spatial::{cross3, mat_tr_vec, Force, Motion};
 
 use super::{
     add_subspace, carry_motion, check_inputs, check_out, check_result, check_wrench,
@@ -177,9 +177,9 @@ fn gravity_forward_pass(model: &Model, data: &mut Data) {
     let frames = &data.parent_frames[..n];
     let forces = &mut data.f[..n];
     for i in 0..n {
-        a = frames[i].r.tr_mul(&a);
+        a = mat_tr_vec(&frames[i].r, &a);
         let inertia = &inertias[i];
-        forces[i] = Force::new(a * inertia.mass, inertia.h.cross(&a));
+        forces[i] = Force::new(a * inertia.mass, cross3(&inertia.h, &a));
     }
 }
 
