@@ -308,10 +308,15 @@ def simulation_cases(quick: bool) -> list[Case]:
     )
     c = Case("prrr", "PD step 5 s at 1 kHz", 1, 2 if quick else 10)
     c.add("armlab", ours("semi_implicit_euler"))
-    c.add("armlab rk4", ours("rk4"))
     c.add("mujoco actuators", mj_actuators)
     c.add("mujoco pd in python", mj_python_pd)
     cases = [c]
+    # RK4 (four dynamics evaluations a step) against MuJoCo's Euler actuators (one): the ratio the
+    # target "with RK4, at most MuJoCo's actuator time" is about
+    c = Case("prrr", "PD step 5 s at 1 kHz, RK4", 1, 2 if quick else 10)
+    c.add("armlab rk4", ours("rk4"))
+    c.add("mujoco actuators (euler)", mj_actuators)
+    cases.append(c)
     count = 100 if quick else 1000
     c = Case("prrr", f"PD step, batch of {count} rollouts", count, 1)
     c.add(
@@ -382,7 +387,8 @@ def main(argv: list[str] | None = None) -> int:
     for c in cases:
         c.run(rounds)
         med = c.medians()
-        a = med["armlab"]
+        ours = next(iter(c.engines))  # the first engine of a case is armlab's
+        a = med[ours]
         for peer, t in med.items():
             rows.append(
                 dict(
@@ -393,6 +399,7 @@ def main(argv: list[str] | None = None) -> int:
                     median_s=t,
                     per_state_s=t / c.size,
                     armlab_over_engine=a / t,
+                    reference=peer == ours,
                 )
             )
     width = max(len(r["case"]) for r in rows) + 2
@@ -402,7 +409,7 @@ def main(argv: list[str] | None = None) -> int:
         f"{'armlab/engine':>15}"
     )
     for r in rows:
-        ratio = "" if r["engine"] == "armlab" else f"{r['armlab_over_engine']:.3f}"
+        ratio = "" if r["reference"] else f"{r['armlab_over_engine']:.3f}"
         print(
             f"{r['robot']:9}{r['case']:{width}}{r['engine']:{ew}}{_t(r['median_s']):>12}"
             f"{_t(r['per_state_s']):>12}{ratio:>15}"

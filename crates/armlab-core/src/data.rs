@@ -39,11 +39,11 @@ pub struct Data {
     pub terms: Vec<Force>,
     /// See `terms`.
     pub weights: Vec<f64>,
-    /// `U_i = I^A_i S_i` of the ABA.
+    /// `U_i = I^A_i S_i` of the ABA, in the parent joint's frame (the first joint's in its own).
     pub u: Vec<Force>,
     /// `1 / D_i`, `D_i = S_i^T U_i`, of the ABA.
     pub d: Vec<f64>,
-    /// `u_i = tau_i - S_i^T p^A_i` of the ABA.
+    /// `u_i - U_i · c_i`, `u_i = tau_i - S_i^T p^A_i`, of the ABA (the first joint's `u_1`).
     pub u_scalar: Vec<f64>,
     /// An n x n matrix, row-major (the mass matrix).
     pub mass: Vec<f64>,

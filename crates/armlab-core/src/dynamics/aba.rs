@@ -24,7 +24,7 @@ use crate::spatial::{mat_tr_vec, ArticulatedInertia, Force, Motion, RigidInertia
 
 use super::{
     add_subspace, along, check_inputs, check_out, check_result, check_wrench, cross_subspace,
-    inertia_times_subspace, place_parent_frames, project, tool_wrench_in_last_frame,
+    inertia_times_subspace, place_frames, project, tool_wrench_in_last_frame,
 };
 
 /// Joint accelerations `qdd` (m/s^2 or rad/s^2) into `qdd` (`n` values) for torques `tau` (N or N m)
@@ -58,10 +58,35 @@ pub(crate) fn aba_unchecked(
     f_tool: Option<&Force>,
     qdd: &mut [f64],
 ) -> Result<()> {
-    let n = model.n();
+    // The common chain lengths get a copy with `n` a constant: their loops unroll, the low-rank
+    // terms stay in registers, and no bound is checked at run time.
+    match model.n() {
+        2 => aba_n(model, data, q, qd, tau, f_tool, qdd, 2),
+        3 => aba_n(model, data, q, qd, tau, f_tool, qdd, 3),
+        4 => aba_n(model, data, q, qd, tau, f_tool, qdd, 4),
+        6 => aba_n(model, data, q, qd, tau, f_tool, qdd, 6),
+        7 => aba_n(model, data, q, qd, tau, f_tool, qdd, 7),
+        n => aba_n(model, data, q, qd, tau, f_tool, qdd, n),
+    }
+}
+}
+
+/// The body of [`aba_unchecked`] for a chain of `n = model.n()` joints.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn aba_n(
+    model: &Model,
+    data: &mut Data,
+    q: &[f64],
+    qd: &[f64],
+    tau: &[f64],
+    f_tool: Option<&Force>,
+    qdd: &mut [f64],
+    n: usize,
+) -> Result<()> {
     let joints = &model.joints()[..n];
     let inertias = &model.body_inertias()[..n];
-    place_parent_frames(model, data, q);
+    place_frames(model, &mut data.parent_frames[..n], &q[..n]);
     let (qd, tau, qdd) = (&qd[..n], &tau[..n], &mut qdd[..n]);
     // Pass 1: velocities, velocity-product accelerations c_i (in data.a) and bias forces p^A_i
     // (in data.f).
@@ -87,9 +112,9 @@ pub(crate) fn aba_unchecked(
     }
     // Pass 2: articulated-body inertias and bias forces, tip to base.
     if n <= LOW_RANK_MAX {
-        articulate_low_rank(model, data, qd, tau)?;
+        articulate_low_rank(model, data, qd, tau, n)?;
     } else {
-        articulate_blocks(model, data, qd, tau)?;
+        articulate_blocks(model, data, qd, tau, n)?;
     }
     // Pass 3: accelerations, base to tip.
     let frames = &data.parent_frames[..n];
@@ -99,21 +124,21 @@ pub(crate) fn aba_unchecked(
         &data.d[..n],
         &data.u_scalar[..n],
     );
-    // a_0 = -a_g is a pure linear acceleration, and c_1 = 0.
+    // qdd_i = (u_i - U_i · (iX_λ a_λ + c_i)) / D_i. Pass 2 left U_i in the parent's frame for
+    // i > 1 (U_i · iX_λ a_λ = λX*_i U_i · a_λ) and u_i - U_i · c_i in data.u_scalar, so each
+    // qdd_i needs only a_λ, and the motion transform of a is off the chain from one joint to the
+    // next. For the first joint a'_1 = 1X_0 a_0: a_0 = -a_g is linear and c_1 = 0.
     let mut a = Motion::new(mat_tr_vec(&frames[0].r, &-model.gravity()), Vec3::zeros());
-    for i in 0..n {
-        let a_prime = if i == 0 {
-            a
-        } else {
-            frames[i].inv_act_motion(&a) + cs[i]
-        };
-        let qdd_i = (uss[i] - a_prime.dot(&us[i])) * ds[i];
+    let qdd_0 = (uss[0] - a.dot(&us[0])) * ds[0];
+    qdd[0] = qdd_0;
+    add_subspace(&mut a, joints[0].joint_type, qdd_0);
+    for i in 1..n {
+        let qdd_i = (uss[i] - a.dot(&us[i])) * ds[i];
         qdd[i] = qdd_i;
-        a = a_prime;
+        a = frames[i].inv_act_motion(&a) + cs[i];
         add_subspace(&mut a, joints[i].joint_type, qdd_i);
     }
     Ok(())
-}
 }
 
 /// Chains up to this long keep the articulated inertias in low-rank form ([`articulate_low_rank`]);
@@ -121,10 +146,16 @@ pub(crate) fn aba_unchecked(
 const LOW_RANK_MAX: usize = 12;
 
 /// Pass 2 with each `I^A_i` a 6x6 matrix in 3x3 blocks, moved to the parent by a congruence
-/// ([`crate::spatial::Se3::act_articulated`]). Fills `data.u`, `data.d` (`1 / D_i`), `data.u_scalar`.
+/// ([`crate::spatial::Se3::act_articulated`]). Fills `data.u`, `data.d`, `data.u_scalar` (as
+/// [`crate::data::Data`] describes them).
 #[inline(always)]
-fn articulate_blocks(model: &Model, data: &mut Data, qd: &[f64], tau: &[f64]) -> Result<()> {
-    let n = model.n();
+fn articulate_blocks(
+    model: &Model,
+    data: &mut Data,
+    qd: &[f64],
+    tau: &[f64],
+    n: usize,
+) -> Result<()> {
     let joints = &model.joints()[..n];
     let armatures = &model.armatures()[..n];
     let ideal = model.ideal_drives();
@@ -171,6 +202,9 @@ fn articulate_blocks(model: &Model, data: &mut Data, qd: &[f64], tau: &[f64]) ->
                 let ia_rest = ia.sub_outer(&u, d);
                 let pa = ps[i] + ia_rest.mul_motion(&cs[i]) + u * (u_i * inv_d);
                 let x = &frames[i];
+                // for pass 3: U_i in the parent's frame and u_i - U_i · c_i
+                us[i] = x.act_force(&u);
+                uss[i] = u_i - cs[i].dot(&u);
                 let ia_parent = x.act_articulated(&ia_rest);
                 let pa_parent = x.act_force(&pa);
                 ias[i - 1] += ia_parent;
@@ -188,8 +222,13 @@ fn articulate_blocks(model: &Model, data: &mut Data, qd: &[f64], tau: &[f64]) ->
 /// terms grow by one a joint; for the short chains it is used on this is the cheaper form.
 /// Fills `data.u`, `data.d`, `data.u_scalar` as [`articulate_blocks`] does.
 #[inline(always)]
-fn articulate_low_rank(model: &Model, data: &mut Data, qd: &[f64], tau: &[f64]) -> Result<()> {
-    let n = model.n();
+fn articulate_low_rank(
+    model: &Model,
+    data: &mut Data,
+    qd: &[f64],
+    tau: &[f64],
+    n: usize,
+) -> Result<()> {
     let joints = &model.joints()[..n];
     let inertias = &model.body_inertias()[..n];
     let armatures = &model.armatures()[..n];
@@ -228,7 +267,10 @@ fn articulate_low_rank(model: &Model, data: &mut Data, qd: &[f64], tau: &[f64]) 
         if i > 0 {
             // p^a = p^A + I^a c + U u / D, with I^a = I^A - U U^T / D.
             let c = &cs[i];
-            let mut ia_c = composite.mul_motion(c) - u * (c.dot(&u) * inv_d);
+            let cu = c.dot(&u);
+            // for pass 3: u_i - U_i · c_i (U_i in the parent's frame is set below)
+            uss[i] = u_i - cu;
+            let mut ia_c = composite.mul_motion(c) - u * (cu * inv_d);
             for (y, w) in terms[..k].iter().zip(&weights[..k]) {
                 ia_c -= *y * (w * c.dot(y));
             }
@@ -241,6 +283,7 @@ fn articulate_low_rank(model: &Model, data: &mut Data, qd: &[f64], tau: &[f64]) 
             for y in terms[..k].iter_mut() {
                 *y = x.act_force(y);
             }
+            us[i] = terms[k - 1];
             composite = x.act_inertia(&composite);
             carried_p = x.act_force(&pa_rest);
         }
