@@ -63,3 +63,39 @@ macro_rules! multiversion {
     };
 }
 pub(crate) use multiversion;
+
+/// `with_const_n!(n, k => body)`: `body` with `k = n`, in a separate copy for each of the common
+/// chain lengths (2, 3, 4, 6 and 7 joints) where `k` is a constant, so that inside an
+/// `#[inline(always)]` body its loops unroll and its slice bounds are known at compile time; other
+/// lengths share one copy with `k` a variable.
+macro_rules! with_const_n {
+    ($n:expr, $k:ident => $body:expr) => {
+        match $n {
+            2 => {
+                let $k = 2;
+                $body
+            }
+            3 => {
+                let $k = 3;
+                $body
+            }
+            4 => {
+                let $k = 4;
+                $body
+            }
+            6 => {
+                let $k = 6;
+                $body
+            }
+            7 => {
+                let $k = 7;
+                $body
+            }
+            other => {
+                let $k = other;
+                $body
+            }
+        }
+    };
+}
+pub(crate) use with_const_n;

@@ -86,6 +86,9 @@ pub fn check_finite(what: &str, values: &[f64]) -> Result<()> {
 #[inline]
 #[allow(clippy::eq_op)]
 pub fn all_finite(values: &[f64]) -> bool {
+    if values.len() < 16 {
+        return values.iter().fold(0.0, |a, v| a + (v - v)) == 0.0;
+    }
     let mut chunks = values.chunks_exact(8);
     let mut acc = [0.0f64; 8];
     for c in &mut chunks {

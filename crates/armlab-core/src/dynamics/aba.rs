@@ -60,14 +60,7 @@ pub(crate) fn aba_unchecked(
 ) -> Result<()> {
     // The common chain lengths get a copy with `n` a constant: their loops unroll, the low-rank
     // terms stay in registers, and no bound is checked at run time.
-    match model.n() {
-        2 => aba_n(model, data, q, qd, tau, f_tool, qdd, 2),
-        3 => aba_n(model, data, q, qd, tau, f_tool, qdd, 3),
-        4 => aba_n(model, data, q, qd, tau, f_tool, qdd, 4),
-        6 => aba_n(model, data, q, qd, tau, f_tool, qdd, 6),
-        7 => aba_n(model, data, q, qd, tau, f_tool, qdd, 7),
-        n => aba_n(model, data, q, qd, tau, f_tool, qdd, n),
-    }
+    crate::cpu::with_const_n!(model.n(), n => aba_n(model, data, q, qd, tau, f_tool, qdd, n))
 }
 }
 

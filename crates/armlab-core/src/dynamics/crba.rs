@@ -23,9 +23,7 @@ use crate::model::Model;
 use crate::model::JointType;
 use crate::spatial::{Force, RigidInertia, Se3, Vec3};
 
-use super::{
-    check_inputs, check_out, check_result, inertia_times_subspace, place_parent_frames, project,
-};
+use super::{check_inputs, check_out, check_result, inertia_times_subspace, place_frames, project};
 
 /// The mass matrix `M(q)` (n x n, row-major, symmetric positive definite; kg, kg m or kg m^2),
 /// rotor armature included on the diagonal, into `out` (`n * n` values).
@@ -39,11 +37,17 @@ pub fn mass_matrix(model: &Model, data: &mut Data, q: &[f64], out: &mut [f64]) -
 crate::cpu::multiversion! {
 /// [`mass_matrix`] without checks.
 pub(crate) fn crba_unchecked(model: &Model, data: &mut Data, q: &[f64], out: &mut [f64]) {
-    let n = model.n();
+    crate::cpu::with_const_n!(model.n(), n => crba_n(model, data, q, out, n))
+}
+}
+
+/// The body of [`crba_unchecked`] for a chain of `n = model.n()` joints.
+#[inline(always)]
+fn crba_n(model: &Model, data: &mut Data, q: &[f64], out: &mut [f64], n: usize) {
     let joints = &model.joints()[..n];
     let armatures = &model.armatures()[..n];
     let inertias = &model.body_inertias()[..n];
-    place_parent_frames(model, data, q);
+    place_frames(model, &mut data.parent_frames[..n], &q[..n]);
     let frames = &data.parent_frames[..n];
     let out = &mut out[..n * n];
     // The composite inertia of the subtree from body i on, carried from tip to base:
@@ -81,7 +85,6 @@ pub(crate) fn crba_unchecked(model: &Model, data: &mut Data, q: &[f64], out: &mu
             h00_from_children = projected_through(&frames[1], &composite, joints[0].joint_type);
         }
     }
-}
 }
 
 /// `S^T (X* I X^-1) S`: a rigid-body inertia moved by `X` (into the parent's frame) and seen by

@@ -29,7 +29,7 @@ use crate::spatial::{cross3, mat_tr_vec, Force, Motion};
 
 use super::{
     add_subspace, carry_motion, check_inputs, check_out, check_result, check_wrench,
-    cross_subspace, gravity_acceleration, place_parent_frames, project, tool_wrench_in_last_frame,
+    cross_subspace, gravity_acceleration, place_frames, project, tool_wrench_in_last_frame,
 };
 
 /// Joint torques `tau = M(q) qdd + C(q, qd) qd + g(q) + tau_f(qd) - J^T f_tool` (N m or N per joint)
@@ -119,20 +119,36 @@ pub(crate) fn rnea_unchecked(
     f_tool: Option<&Force>,
     tau: &mut [f64],
 ) {
-    place_parent_frames(model, data, q);
+    crate::cpu::with_const_n!(model.n(), n => rnea_n(model, data, q, qd, qdd, f_tool, tau, n))
+}
+}
+
+/// The body of [`rnea_unchecked`] for a chain of `n = model.n()` joints.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn rnea_n(
+    model: &Model,
+    data: &mut Data,
+    q: &[f64],
+    qd: Option<&[f64]>,
+    qdd: Option<&[f64]>,
+    f_tool: Option<&Force>,
+    tau: &mut [f64],
+    n: usize,
+) {
+    place_frames(model, &mut data.parent_frames[..n], &q[..n]);
     // One forward pass per case, so that no branch on the inputs is left in the loop.
     match (qd, qdd) {
-        (Some(qd), Some(qdd)) => forward_pass::<true, true>(model, data, qd, qdd),
-        (Some(qd), None) => forward_pass::<true, false>(model, data, qd, qd),
-        (None, Some(qdd)) => forward_pass::<false, true>(model, data, qdd, qdd),
-        (None, None) => gravity_forward_pass(model, data),
+        (Some(qd), Some(qdd)) => forward_pass::<true, true>(model, data, qd, qdd, n),
+        (Some(qd), None) => forward_pass::<true, false>(model, data, qd, qd, n),
+        (None, Some(qdd)) => forward_pass::<false, true>(model, data, qdd, qdd, n),
+        (None, None) => gravity_forward_pass(model, data, n),
     }
     if let Some(w) = f_tool {
         let fw = tool_wrench_in_last_frame(model, &data.parent_frames, w);
-        data.f[model.n() - 1] -= fw;
+        data.f[n - 1] -= fw;
     }
-    backward_pass(model, data, tau);
-}
+    backward_pass(model, data, tau, n);
 }
 
 /// Velocities, accelerations and the net force each body needs (`data.f`), base to tip. With
@@ -143,9 +159,9 @@ fn forward_pass<const VEL: bool, const ACC: bool>(
     data: &mut Data,
     qd: &[f64],
     qdd: &[f64],
+    n: usize,
 ) {
     let (mut v, mut a) = (Motion::zero(), gravity_acceleration(model));
-    let n = model.n();
     let joints = &model.joints()[..n];
     let inertias = &model.body_inertias()[..n];
     let frames = &data.parent_frames[..n];
@@ -170,9 +186,8 @@ fn forward_pass<const VEL: bool, const ACC: bool>(
 /// The forward pass of `g(q)`: with `v = 0` and `qdd = 0` each body's acceleration is gravity
 /// alone, `a_i = [R_0i^T (-g); 0]`, and its force `I_i a_i = [m a; h × a]`.
 #[inline(always)]
-fn gravity_forward_pass(model: &Model, data: &mut Data) {
+fn gravity_forward_pass(model: &Model, data: &mut Data, n: usize) {
     let mut a = -model.gravity();
-    let n = model.n();
     let inertias = &model.body_inertias()[..n];
     let frames = &data.parent_frames[..n];
     let forces = &mut data.f[..n];
@@ -186,8 +201,7 @@ fn gravity_forward_pass(model: &Model, data: &mut Data) {
 /// Tip to base: project each body's force (with what its children pass on) onto the joint axis
 /// and hand the rest to the parent, `tau_i = S_i^T f_i`, `f_λ += λX*_i f_i`.
 #[inline(always)]
-fn backward_pass(model: &Model, data: &Data, tau: &mut [f64]) {
-    let n = model.n();
+fn backward_pass(model: &Model, data: &Data, tau: &mut [f64], n: usize) {
     let joints = &model.joints()[..n];
     let frames = &data.parent_frames[..n];
     let forces = &data.f[..n];
