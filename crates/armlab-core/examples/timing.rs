@@ -47,7 +47,7 @@ fn main() {
     let qd = [0.1, 0.2, -0.3, 0.4];
     let mut out = [0.0; 4];
     // `timing OP N` runs only OP (fk, jacobian, rnea, rnea_batch200, gravity, aba, fd_crba, crba,
-    // plain_rnea, simulate, simulate_rk4), N times: for instruction counts under callgrind (bench/instructions.sh).
+    // crba6, rnea6, aba6 (a six-joint arm), plain_rnea, simulate, simulate_rk4), N times: for instruction counts under callgrind (bench/instructions.sh).
     let args: Vec<String> = std::env::args().collect();
     let only = args.get(1).cloned();
     let n: usize = args
@@ -104,6 +104,23 @@ fn main() {
     let mut m = [0.0; 16];
     time("crba", &mut || {
         dynamics::mass_matrix(&model, &mut data, &q, &mut m).unwrap()
+    });
+    // a six-joint chain shaped like the PUMA 560 (Craig's modified DH table)
+    let puma = six_joint_model();
+    let mut d6 = Data::new(&puma);
+    let (q6, qd6) = (
+        [0.3, -0.5, 0.4, 0.2, -0.7, 1.1],
+        [0.1, 0.2, -0.3, 0.4, 0.5, -0.6],
+    );
+    let (mut t6, mut m6) = ([0.0; 6], [0.0; 36]);
+    time("crba6", &mut || {
+        dynamics::mass_matrix(&puma, &mut d6, &q6, &mut m6).unwrap()
+    });
+    time("rnea6", &mut || {
+        dynamics::rnea(&puma, &mut d6, &q6, &qd6, &qd6, None, &mut t6).unwrap()
+    });
+    time("aba6", &mut || {
+        dynamics::aba(&puma, &mut d6, &q6, &qd6, &qd6, None, &mut t6).unwrap()
     });
     let mut opts = SimOptions::new(4);
     opts.hard_stop = armlab_core::simulate::HardStop::None;
@@ -163,4 +180,38 @@ fn main() {
         "fk batch of {count} into a ready buffer: {:.1} ns per state",
         t0.elapsed().as_nanos() as f64 / (20 * count) as f64
     );
+}
+
+/// Six revolute joints in Craig's modified DH table of the PUMA 560 (alpha_{i-1}, a_{i-1}, d_i),
+/// with made-up but physical inertias.
+fn six_joint_model() -> armlab_core::Model {
+    let h = std::f64::consts::FRAC_PI_2;
+    let rows = [
+        (0.0, 0.0, 0.0),
+        (-h, 0.0, 0.0),
+        (0.0, 0.4318, 0.15005),
+        (-h, 0.0203, 0.4318),
+        (h, 0.0, 0.0),
+        (-h, 0.0, 0.0),
+    ];
+    let mut b = ModelBuilder::new().tool(Se3::trans(0.0, 0.0, 0.06));
+    for (k, (alpha, a, d)) in rows.into_iter().enumerate() {
+        let row = DhRow {
+            a,
+            alpha,
+            d,
+            theta: 0.0,
+            offset: 0.0,
+            joint_type: JointType::Revolute,
+        };
+        let mut s = JointSpec::from_dh(&row, Convention::Modified);
+        let m = 6.0 - k as f64;
+        s.body = Inertial {
+            mass: m,
+            com: Vec3::new(0.02 * k as f64, -0.01, 0.05),
+            inertia: Mat3::from_diagonal(&Vec3::new(0.05 * m, 0.04 * m, 0.03 * m)),
+        };
+        b = b.joint(s);
+    }
+    b.build().unwrap()
 }

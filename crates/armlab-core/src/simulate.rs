@@ -354,6 +354,9 @@ pub fn simulate_into(
     let mut ring_q = vec![0.0; slots * n];
     let mut ring_qd = vec![0.0; slots * n];
     let mut sample = 0usize;
+    // Counters in place of `k % control_every` and `sample % slots` (integer divisions, each
+    // costing more than the rest of the loop's bookkeeping).
+    let (mut slot, mut until_control) = (0usize, 0usize);
     let effort: Vec<f64> = model.joints().iter().map(|j| j.effort_limit).collect();
     let control_dt = opts.dt * opts.control_every as f64;
     controller.reset();
@@ -368,9 +371,14 @@ pub fn simulate_into(
             &mut out_qd_ref[row.clone()],
             &mut qdd_ref,
         );
-        if k % opts.control_every == 0 && k < steps {
+        let control_now = until_control == 0;
+        until_control = if control_now {
+            opts.control_every - 1
+        } else {
+            until_control - 1
+        };
+        if control_now && k < steps {
             // Measure (with noise) into the ring, read the sample `delay` control periods old.
-            let slot = sample % slots;
             for i in 0..n {
                 let nq = if opts.noise_q[i] > 0.0 {
                     opts.noise_q[i] * rng.normal()
@@ -385,8 +393,11 @@ pub fn simulate_into(
                 ring_q[slot * n + i] = x[i] + nq;
                 ring_qd[slot * n + i] = x[n + i] + nqd;
             }
-            let seen = sample.saturating_sub(opts.delay) % slots;
+            // sample c - delay sits in slot (c - delay) % slots = (c + 1) % slots (slots = delay + 1)
+            let next = if slot + 1 == slots { 0 } else { slot + 1 };
+            let seen = if sample >= opts.delay { next } else { 0 };
             sample += 1;
+            slot = next;
             let input = ControlInput {
                 t,
                 dt: control_dt,

@@ -20,7 +20,7 @@
 use crate::data::Data;
 use crate::error::{Error, Result};
 use crate::model::{JointType, Model};
-use crate::spatial::{mat_tr_vec, ArticulatedInertia, Force, Motion, RigidInertia, Vec3};
+use crate::spatial::{mat_tr_vec, ArticulatedInertia, Force, Motion, RigidInertia, Se3, Vec3};
 
 use super::{
     add_subspace, along, check_inputs, check_out, check_result, check_wrench, cross_subspace,
@@ -271,8 +271,35 @@ fn articulate_low_rank(
             terms[k] = u;
             weights[k] = inv_d;
             k += 1;
-            // Everything into the parent's frame.
             let x = &frames[i];
+            if i == 1 {
+                // The first joint is seen from here rather than moving everything into its frame:
+                // with s = 1X_0 S_0 (its axis in this frame), S_0^T λX*_1 f = s · f, so
+                // U_0 = I_0 S_0 + λX*_1 (I^a_1 s) and u_0 = tau_0 - S_0^T p_0 - s · p^a_1: one
+                // force transform instead of one a term, an inertia transform and one more.
+                let jt0 = joints[0].joint_type;
+                let s = subspace_in_child(x, jt0);
+                let mut ia_s = composite.mul_motion(&s);
+                for (y, w) in terms[..k].iter().zip(&weights[..k]) {
+                    ia_s -= *y * (w * s.dot(y));
+                }
+                us[1] = x.act_force(&u);
+                let u0 = inertia_times_subspace(&inertias[0], jt0) + x.act_force(&ia_s);
+                let d0 = project(jt0, &u0) + armatures[0];
+                if !(d0 > 0.0 && d0.is_finite()) {
+                    return Err(not_positive(0, d0));
+                }
+                let friction0 = if ideal {
+                    0.0
+                } else {
+                    joints[0].drive.friction(qd[0])
+                };
+                us[0] = u0;
+                ds[0] = 1.0 / d0;
+                uss[0] = tau[0] - friction0 - project(jt0, &ps[0]) - s.dot(&pa_rest);
+                return Ok(());
+            }
+            // Everything into the parent's frame.
             for y in terms[..k].iter_mut() {
                 *y = x.act_force(y);
             }
@@ -282,6 +309,28 @@ fn articulate_low_rank(
         }
     }
     Ok(())
+}
+
+/// `X^-1 S`: the unit twist of the parent joint (along its z axis) in the coordinates of the child
+/// frame `x` = `T_parent_child`: angular part `R^T z`, linear part `R^T (-p × z)` (revolute), or
+/// linear part `R^T z` (prismatic).
+#[inline(always)]
+fn subspace_in_child(x: &Se3, jt: JointType) -> Motion {
+    let r = &x.r;
+    let z_in_child = Vec3::new(r[(2, 0)], r[(2, 1)], r[(2, 2)]);
+    match jt {
+        JointType::Revolute => {
+            // -p × z = (-p_y, p_x, 0)
+            let (a, b) = (-x.p[1], x.p[0]);
+            let v = Vec3::new(
+                r[(1, 0)].mul_add(b, r[(0, 0)] * a),
+                r[(1, 1)].mul_add(b, r[(0, 1)] * a),
+                r[(1, 2)].mul_add(b, r[(0, 2)] * a),
+            );
+            Motion::new(v, z_in_child)
+        }
+        JointType::Prismatic => Motion::new(z_in_child, Vec3::zeros()),
+    }
 }
 
 #[cold]
