@@ -43,26 +43,32 @@ def timeit(fn: Callable[[], object], calls: int) -> float:
 class Case:
     """One quantity for one robot: the engines that compute it, each a zero-argument callable."""
 
-    def __init__(self, robot: str, what: str, size: int, calls: int) -> None:
+    def __init__(self, robot: str, what: str, size: int, calls: int, repeat: int = 1) -> None:
+        # `repeat`: rounds per round of the run, for short timings (single calls), so that the
+        # engines alternate every few milliseconds and a burst of the host's load hits all of them
         self.robot, self.what, self.size, self.calls = robot, what, size, calls
+        self.repeat = repeat
         self.engines: dict[str, Callable[[], object]] = {}
+        self.engine_calls: dict[str, int] = {}
         self.samples: dict[str, list[float]] = {}
 
-    def add(self, name: str, fn: Callable[[], object]) -> None:
+    def add(self, name: str, fn: Callable[[], object], calls: int | None = None) -> None:
+        """An engine; `calls` per timing if not the case's (fewer for a slow engine)."""
         self.engines[name] = fn
+        self.engine_calls[name] = calls or self.calls
         self.samples[name] = []
 
     def run(self, rounds: int) -> None:
         for fn in self.engines.values():  # warm-up
             fn()
-        for _ in range(rounds):
+        for _ in range(rounds * self.repeat):
             for name, fn in self.engines.items():
                 if self.calls == 1:
                     # a long call timed once: run it untimed first, so that the engine before it
                     # (which may have left the second core idle, and a virtual machine's idle core
                     # slow to wake) does not count against it
                     fn()
-                self.samples[name].append(timeit(fn, self.calls))
+                self.samples[name].append(timeit(fn, self.engine_calls[name]))
 
     def medians(self) -> dict[str, float]:
         return {k: statistics.median(v) for k, v in self.samples.items()}
@@ -113,17 +119,17 @@ def kinematics_cases(name: str, quick: bool) -> list[Case]:
         agree(f"{name} J pin", robot.jacobian(qq), pin_jac(qq))
         agree(f"{name} J rtb", robot.jacobian(qq), ref.jacob0(qq))
 
-    single = 2000 if quick else 20000
+    single = 2000
     cases = []
-    c = Case(name, "FK, one call", 1, single)
+    c = Case(name, "FK, one call", 1, single, 1 if quick else 10)
     c.add("armlab", partial(robot.fk, q))
     c.add("pinocchio", pin_fk)
-    c.add("rtb", lambda: ref.fkine(q).A)
+    c.add("rtb", lambda: ref.fkine(q).A, calls=20)
     cases.append(c)
-    c = Case(name, "Jacobian, one call", 1, single)
+    c = Case(name, "Jacobian, one call", 1, single, 1 if quick else 10)
     c.add("armlab", partial(robot.jacobian, q))
     c.add("pinocchio", partial(pin.computeFrameJacobian, model, data, q, fid, world))
-    c.add("rtb", lambda: ref.jacob0(q))
+    c.add("rtb", lambda: ref.jacob0(q), calls=10)
     cases.append(c)
 
     for size in (10_000,) if quick else (10_000, 100_000, 1_000_000):
@@ -169,7 +175,7 @@ def dynamics_cases(name: str, quick: bool) -> list[Case]:
         )
         agree(f"{name} g", robot.gravity(a), pin.computeGeneralizedGravity(model, data, a), 1e-9)
         agree(f"{name} ABA", robot.forward_dynamics(a, b, c), pin.aba(model, data, a, b, c), 1e-8)
-    single = 2000 if quick else 20000
+    single = 2000
     cases = []
     # one function call each, through functools.partial (C-level, no Python frame)
     for what, ours, theirs in (
@@ -182,7 +188,7 @@ def dynamics_cases(name: str, quick: bool) -> list[Case]:
             partial(pin.aba, model, data, q, qd, qdd),
         ),
     ):
-        c = Case(name, f"{what}, one call", 1, single)
+        c = Case(name, f"{what}, one call", 1, single, 1 if quick else 10)
         c.add("armlab", ours)
         c.add("pinocchio", theirs)
         cases.append(c)
