@@ -167,22 +167,24 @@ pub fn step_from<D: Derivative>(
         }
         Integrator::Rk4 => {
             let [k1, k2, k3, k4, ..] = &mut w.k;
+            let (k1, k2, k3, k4) = (&mut k1[..m], &mut k2[..m], &mut k3[..m], &mut k4[..m]);
+            let y = &mut w.y[..m];
+            // y = x + c k, element by element (zipped: no bound checks in the loop)
+            let stage = |y: &mut [f64], x: &[f64], c: f64, k: &[f64]| {
+                for ((y, x), k) in y.iter_mut().zip(x).zip(k) {
+                    *y = x + c * k;
+                }
+            };
             first(f, x, k1, &mut w.evaluations)?;
-            for i in 0..m {
-                w.y[i] = x[i] + 0.5 * h * k1[i];
-            }
-            f.eval(&w.y, k2)?;
-            for i in 0..m {
-                w.y[i] = x[i] + 0.5 * h * k2[i];
-            }
-            f.eval(&w.y, k3)?;
-            for i in 0..m {
-                w.y[i] = x[i] + h * k3[i];
-            }
-            f.eval(&w.y, k4)?;
+            stage(y, x, 0.5 * h, k1);
+            f.eval(y, k2)?;
+            stage(y, x, 0.5 * h, k2);
+            f.eval(y, k3)?;
+            stage(y, x, h, k3);
+            f.eval(y, k4)?;
             w.evaluations += 3;
-            for i in 0..m {
-                x[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+            for (i, x) in x.iter_mut().enumerate() {
+                *x += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
             }
             Ok(())
         }
