@@ -70,27 +70,14 @@ pub(crate) use multiversion;
 /// lengths share one copy with `k` a variable.
 macro_rules! with_const_n {
     ($n:expr, $k:ident => $body:expr) => {
+        $crate::cpu::with_const_n!(@arms $n, $k, $body, 2, 3, 4, 6, 7)
+    };
+    (@arms $n:expr, $k:ident, $body:expr, $($c:literal),*) => {
         match $n {
-            2 => {
-                let $k = 2;
+            $($c => {
+                let $k = $c;
                 $body
-            }
-            3 => {
-                let $k = 3;
-                $body
-            }
-            4 => {
-                let $k = 4;
-                $body
-            }
-            6 => {
-                let $k = 6;
-                $body
-            }
-            7 => {
-                let $k = 7;
-                $body
-            }
+            })*
             other => {
                 let $k = other;
                 $body
