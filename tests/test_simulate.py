@@ -198,6 +198,50 @@ def test_python_controller_matches_the_builtin_pd():
         )
 
 
+def test_python_controller_arguments_and_results():
+    """The state arrays a controller gets stay its own when it keeps them (they come from a reused
+    pool otherwise), and its efforts may be any sequence of n numbers, nothing else."""
+    robot = armlab.load("prrr")
+    q0 = robot.pose("home")
+    kept = []
+
+    def law(t, q, qd, q_ref, qd_ref):
+        kept.append((q, q.copy()))
+        return [0.5] * robot.n  # a list, not an array
+
+    traj = armlab.simulate(
+        robot, armlab.PythonController(law), armlab.Step(q0), q0=q0, duration=0.05
+    )
+    assert len(kept) == 50 and len({id(q) for q, _ in kept}) == 50
+    for q, copy in kept:
+        np.testing.assert_array_equal(q, copy)
+    np.testing.assert_array_equal(kept[10][1], traj.q[10])
+    for bad in (np.zeros(robot.n + 1), np.zeros((1, robot.n)), "tau"):
+        with pytest.raises(armlab.ArgumentError, match="expected 4 efforts"):
+            armlab.simulate(
+                robot,
+                armlab.PythonController(lambda *a, bad=bad: bad),
+                armlab.Step(q0),
+                q0=q0,
+                duration=0.01,
+            )
+    ints = armlab.simulate(
+        robot,
+        armlab.PythonController(lambda *a: np.zeros(robot.n, dtype=np.int64)),
+        armlab.Step(q0),
+        q0=q0,
+        duration=0.01,
+    )
+    floats = armlab.simulate(
+        robot,
+        armlab.PythonController(lambda *a: np.zeros(robot.n)),
+        armlab.Step(q0),
+        q0=q0,
+        duration=0.01,
+    )
+    np.testing.assert_array_equal(ints.q, floats.q)
+
+
 def test_outputs_and_files(tmp_path):
     robot = armlab.load("prrr")
     q0 = robot.pose("home")

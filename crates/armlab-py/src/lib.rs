@@ -14,13 +14,13 @@ use armlab_core::{
     Data, Error, Inertial, JacobianFrame, JointSpec, JointType, Model, ModelBuilder,
 };
 use numpy::{
-    PyArray1, PyArray2, PyArray3, PyArray4, PyArrayMethods, PyReadonlyArray2, PyReadonlyArray3,
-    PyUntypedArrayMethods,
+    PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2, PyReadonlyArray3, PyUntypedArrayMethods,
 };
 use pyo3::prelude::*;
 
 mod dynamics;
 mod ik;
+mod pool;
 mod simulate;
 
 /// Maps a core error to the matching `armlab.errors` exception (the one exhaustive mapping).
@@ -447,7 +447,7 @@ pub(crate) fn joint_values_held<'py>(
 /// aligned (the common case, checked on the object's fields without numpy's general dtype
 /// comparison); `None` otherwise (the caller then takes the general route).
 #[inline]
-fn fast_f64_array<'py>(
+pub(crate) fn fast_f64_array<'py>(
     py: Python<'py>,
     obj: &Bound<'py, PyAny>,
 ) -> Option<Bound<'py, numpy::PyArrayDyn<f64>>> {
@@ -540,9 +540,10 @@ fn joint_values_impl<'py>(
     })
 }
 
-/// Runs `f` on the result's buffer: the caller's `out` array (checked by [`out_array`]) or a new
-/// uninitialised C-contiguous float64 array of `shape` (1 to 4 dimensions), which `f` must fill
-/// completely on success (on an error the new array is dropped unseen). Returns the array.
+/// Runs `f` on the result's buffer: the caller's `out` array (checked by [`out_array`]) or an
+/// uninitialised C-contiguous float64 array of `shape` (new, or for small results one from the
+/// per-thread [`pool`] that nothing else refers to), which `f` must fill completely on success (on an
+/// error the array is dropped unseen). Returns the array.
 pub(crate) fn fill<'py>(
     py: Python<'py>,
     shape: &[usize],
@@ -562,14 +563,9 @@ pub(crate) fn fill<'py>(
         drop(rw);
         return Ok(obj.clone());
     }
-    // SAFETY (each `new`): uninitialised; `f` writes every element before Python can see it.
-    let arr: Bound<'py, PyAny> = match *shape {
-        [a] => unsafe { PyArray1::<f64>::new(py, [a], false) }.into_any(),
-        [a, b] => unsafe { PyArray2::<f64>::new(py, [a, b], false) }.into_any(),
-        [a, b, c] => unsafe { PyArray3::<f64>::new(py, [a, b, c], false) }.into_any(),
-        [a, b, c, d] => unsafe { PyArray4::<f64>::new(py, [a, b, c, d], false) }.into_any(),
-        _ => unsafe { numpy::PyArrayDyn::<f64>::new(py, shape, false) }.into_any(),
-    };
+    // SAFETY: uninitialised (or a pooled array no one else refers to); `f` writes every element
+    // before Python can see it.
+    let arr = unsafe { pool::result_array(py, shape) };
     // SAFETY: just created here as a C-contiguous float64 array, not shared.
     let view = unsafe { arr.cast_unchecked::<numpy::PyArrayDyn<f64>>() };
     f(unsafe { view.as_slice_mut()? })?;

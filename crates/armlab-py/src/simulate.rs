@@ -11,11 +11,11 @@ use armlab_core::simulate::{
 };
 use armlab_core::trajectory::Reference;
 use armlab_core::{Data, Error, Model};
-use numpy::{PyArray1, PyArray2, PyArray3, PyArrayMethods};
+use numpy::{PyArray1, PyArray2, PyArray3, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyTuple};
 
-use crate::{guard, raise, to_py_err, PyModel};
+use crate::{fast_f64_array, guard, pool, raise, to_py_err, PyModel};
 
 fn get<'py, T>(d: &Bound<'py, PyDict>, key: &str, what: &str) -> PyResult<T>
 where
@@ -69,10 +69,10 @@ impl Controller for PyLaw {
         Python::attach(|py| -> armlab_core::Result<()> {
             let args = (
                 input.t,
-                PyArray1::from_slice(py, input.q),
-                PyArray1::from_slice(py, input.qd),
-                PyArray1::from_slice(py, input.q_ref),
-                PyArray1::from_slice(py, input.qd_ref),
+                pool::array_from_slice(py, input.q),
+                pool::array_from_slice(py, input.qd),
+                pool::array_from_slice(py, input.q_ref),
+                pool::array_from_slice(py, input.qd_ref),
             );
             let fail = |reason: String| Error::InvalidArgument {
                 what: "python controller".into(),
@@ -83,6 +83,17 @@ impl Controller for PyLaw {
                 .bind(py)
                 .call1(args)
                 .map_err(|e| fail(format!("raised {e}")))?;
+            // The common case, a float64 array of n efforts, is copied without a list of floats.
+            if let Some(arr) = fast_f64_array(py, &out) {
+                // SAFETY: a checked C-contiguous float64 array, read under the GIL with no Python
+                // code running meanwhile.
+                if let Ok(v) = unsafe { arr.as_slice() } {
+                    if arr.ndim() == 1 && v.len() == tau.len() {
+                        tau.copy_from_slice(v);
+                        return Ok(());
+                    }
+                }
+            }
             let v: Vec<f64> = out.extract().map_err(|_| {
                 fail(format!(
                     "expected {} efforts, got {}",
