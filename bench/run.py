@@ -234,6 +234,80 @@ def dynamics_cases(name: str, quick: bool) -> list[Case]:
     return cases
 
 
+def ik_cases(name: str, quick: bool) -> list[Case]:
+    """Numeric IK, one target a call, against RTB's ``ikine_LM`` (at its default tolerance and at a
+    tight one); for a robot with a closed form, that too (one target, and batches). A solution is
+    checked by its FK (IK has many answers, so "agreeing" means reaching the same target): armlab's
+    and the tight RTB's within 1e-6 m and rad, the default RTB's within 5e-3 (its E < 1e-6 on the
+    squared error lets position errors of about 1e-3 m through). ``bench/ik_bench.py`` reports
+    success rates and errors in detail."""
+    import warnings
+
+    from armlab.kinematics import rotation_log
+    from oracles.rtb import rtb_robot
+
+    robot = armlab.load(name)
+    ref = rtb_robot(robot)
+    k = 5 if quick else 20
+    targets = robot.fk(robot.random_q(k, seed=31))
+
+    def reaches(what: str, qs, tol: float) -> None:
+        for t, q in zip(targets, qs):
+            tq = robot.fk(np.asarray(q))
+            err = max(
+                float(np.linalg.norm(tq[:3, 3] - t[:3, 3])),
+                float(np.linalg.norm(rotation_log(t[:3, :3] @ tq[:3, :3].T))),
+            )
+            if not err <= tol:
+                raise SystemExit(
+                    f"{name} {what}: a solution misses its target by {err:.3g} (> {tol}); "
+                    "not timing a wrong answer"
+                )
+
+    def rtb_all(**kw):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            return [ref.ikine_LM(t, seed=j, **kw) for j, t in enumerate(targets)]
+
+    def ours_all():
+        return [robot.ik_numeric(t, seed=j) for j, t in enumerate(targets)]
+
+    reaches("numeric IK armlab", [r.q for r in ours_all()], 1e-6)
+    reaches("numeric IK rtb, tol 1e-15", [s.q for s in rtb_all(tol=1e-15)], 1e-6)
+    default = rtb_all()
+    if not all(s.success for s in default):
+        raise SystemExit(f"{name} numeric IK rtb: ikine_LM failed on a reachable target")
+    reaches("numeric IK rtb", [s.q for s in default], 5e-3)
+    cases = []
+    c = Case(name, "numeric IK, one target", k, 1)
+    c.add("armlab", ours_all)
+    c.add("rtb ikine_LM", rtb_all)
+    c.add("rtb ikine_LM, tol 1e-15", partial(rtb_all, tol=1e-15))
+    cases.append(c)
+    if robot.ik_family is None:
+        return cases
+
+    def closed_all():
+        return [robot.ik(t) for t in targets]
+
+    reaches("closed-form IK armlab", [r.q for r in closed_all()], 1e-9)
+    c = Case(name, "closed-form IK, one target", k, 1)
+    c.add("armlab", closed_all)
+    c.add("rtb ikine_LM", rtb_all)
+    cases.append(c)
+    for size in (10_000,) if quick else (10_000, 100_000, 1_000_000):
+        many = robot.fk(robot.random_q(size, seed=32))
+        res = robot.ik(many)
+        if not res.success.all():
+            raise SystemExit(f"{name} closed-form IK batch: a reachable target was not solved")
+        tq = robot.fk(res.q[:1000])
+        agree(f"{name} closed-form IK batch round trip", tq, many[:1000], 1e-9)
+        c = Case(name, f"closed-form IK, batch of {size:,}", size, max(1, 100_000 // size))
+        c.add("armlab", lambda many=many: robot.ik(many))
+        cases.append(c)
+    return cases
+
+
 def armlab_threads() -> int:
     """The size of armlab's thread pool (rayon's default): RAYON_NUM_THREADS if set, else the CPUs
     this process may run on."""
@@ -369,8 +443,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument(
         "--only",
         nargs="+",
-        choices=("kinematics", "dynamics", "simulation"),
-        default=("kinematics", "dynamics", "simulation"),
+        choices=("kinematics", "dynamics", "ik", "simulation"),
+        default=("kinematics", "dynamics", "ik", "simulation"),
         help="which groups of cases to run",
     )
     args = p.parse_args(argv)
@@ -382,6 +456,8 @@ def main(argv: list[str] | None = None) -> int:
             cases += kinematics_cases(name, args.quick)
         if "dynamics" in args.only:
             cases += dynamics_cases(name, args.quick)
+        if "ik" in args.only:
+            cases += ik_cases(name, args.quick)
     if "simulation" in args.only:
         cases += simulation_cases(args.quick)
     print(f"armlab benchmarks: {len(cases)} cases, {rounds} rounds each, medians of per-call time")
