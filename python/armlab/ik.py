@@ -243,31 +243,33 @@ def _task(task: Any, weights: Any) -> tuple[str, list[float] | None, str]:
 
 
 def _result(d: dict[str, Any], task: str) -> IkResult:
+    # positional arguments, in the fields' order: a frozen dataclass's __init__ takes keywords
+    # about 2.5x slower, which was a third of a single closed-form solve's time from Python
     cands = tuple(
         IkCandidate(
-            q=c["q"],
-            residual=c["residual"],
-            position_error=float(c["position_error"]),
-            orientation_error=float(c["orientation_error"]),
-            within_limits=bool(c["within_limits"]),
-            exact=bool(c["exact"]),
-            note=str(c["note"]),
+            c["q"],
+            c["residual"],
+            float(c["position_error"]),
+            float(c["orientation_error"]),
+            bool(c["within_limits"]),
+            bool(c["exact"]),
+            str(c["note"]),
         )
         for c in d["candidates"]
     )
     return IkResult(
-        q=d["q"],
-        solutions=d["solutions"],
-        success=bool(d["success"]),
-        residual=d["residual"],
-        axes=tuple(d["axes"]),
-        position_error=float(d["position_error"]),
-        orientation_error=float(d["orientation_error"]),
-        iterations=int(d["iterations"]),
-        reason=str(d["reason"]),
-        method=str(d["method"]),
-        task=task,
-        candidates=cands,
+        d["q"],
+        d["solutions"],
+        bool(d["success"]),
+        d["residual"],
+        tuple(d["axes"]),
+        float(d["position_error"]),
+        float(d["orientation_error"]),
+        int(d["iterations"]),
+        str(d["reason"]),
+        str(d["method"]),
+        task,
+        cands,
     )
 
 
