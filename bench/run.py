@@ -391,6 +391,28 @@ def simulation_cases(quick: bool) -> list[Case]:
     c.add("mujoco actuators", mj_actuators)
     c.add("mujoco pd in python", mj_python_pd)
     cases = [c]
+
+    # the same PD law written in Python for both engines (what a user's own controller costs)
+    def law(t, q, qd, q_ref, qd_ref):
+        return np.clip(kp * (q_ref - q) - kd * qd, -lim, lim)
+
+    def ours_python_pd():
+        return armlab.simulate(
+            robot,
+            armlab.PythonController(law),
+            ref,
+            q0=e["q0"],
+            duration=5.0,
+            dt=1e-3,
+            integrator="semi_implicit_euler",
+            hard_stop="none",
+        ).q[-1]
+
+    agree("simulation armlab PD in Python vs MuJoCo", ours_python_pd(), mj_python_pd(), 1e-9)
+    c = Case("prrr", "PD step 5 s at 1 kHz, law in Python", 1, 2 if quick else 5)
+    c.add("armlab pd in python", ours_python_pd)
+    c.add("mujoco pd in python", mj_python_pd)
+    cases.append(c)
     # RK4 (four dynamics evaluations a step) against MuJoCo's Euler actuators (one): the ratio the
     # target "with RK4, at most MuJoCo's actuator time" is about
     c = Case("prrr", "PD step 5 s at 1 kHz, RK4", 1, 2 if quick else 10)
