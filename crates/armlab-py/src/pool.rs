@@ -143,12 +143,13 @@ pub(crate) unsafe fn result_array<'py>(py: Python<'py>, shape: &[usize]) -> Boun
         let entry = match found {
             Some(i) => &mut pool[i],
             None if pool.len() < MAX_SHAPES => {
+                let i = pool.len();
                 pool.push(Entry {
                     nd: shape.len(),
                     shape: key,
                     slots: [const { None }; SLOTS],
                 });
-                pool.last_mut().expect("just pushed")
+                &mut pool[i]
             }
             None => return (unsafe { new_array(py, shape) }, None),
         };
