@@ -80,12 +80,12 @@ fn main() {
     time("rnea", &mut || {
         dynamics::rnea(&model, &mut data, &q, &qd, &qd, None, &mut out).unwrap()
     });
-    // a batch of 200 states on the calling thread (the batch kernel, crate::lanes); printed per
+    // a batch of 200 states on the calling thread (the batch kernel, armlab_core::batch); printed per
     // call of 200 states
     let q200: Vec<f64> = (0..800).map(|k| (k as f64 * 0.37).sin() * 2.0).collect();
     let mut out200 = vec![0.0; 800];
     time("rnea_batch200", &mut || {
-        dynamics::batch::rnea_batch(&model, &q200, &q200, &q200, None, &mut out200).unwrap()
+        armlab_core::batch::rnea_batch(&model, &q200, &q200, &q200, None, &mut out200).unwrap()
     });
     time("gravity", &mut || {
         dynamics::gravity(&model, &mut data, &q, &mut out).unwrap()
@@ -174,7 +174,7 @@ fn main() {
     let mut frames = vec![0.0; count * 16];
     let t0 = Instant::now();
     for _ in 0..20 {
-        kinematics::fk_batch(&model, &qs, &mut frames).unwrap();
+        armlab_core::batch::fk_batch(&model, &qs, &mut frames).unwrap();
     }
     println!(
         "fk batch of {count} into a ready buffer: {:.1} ns per state",

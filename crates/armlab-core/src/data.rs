@@ -1,7 +1,7 @@
 //! The mutable workspace of the algorithms, sized from a [`Model`]. One per thread.
 
+use crate::batch::lanes::{Force4, Se34};
 use crate::error::{Error, Result};
-use crate::lanes::{Force4, Se34};
 use crate::model::Model;
 use crate::spatial::{ArticulatedInertia, Force, Motion, RigidInertia, Se3, SpatialMatrix, Vec3};
 
@@ -51,9 +51,9 @@ pub struct Data {
     pub factor: Vec<f64>,
     /// A vector of n values.
     pub tmp: Vec<f64>,
-    /// The batch kernels' frames of [`crate::lanes::LANES`] states at once (`X_i` or `T_0_Ji`).
+    /// The batch kernels' frames of [`crate::batch::LANES`] states at once (`X_i` or `T_0_Ji`).
     pub frames4: Vec<Se34>,
-    /// The batch kernels' forces of [`crate::lanes::LANES`] states at once.
+    /// The batch kernels' forces of [`crate::batch::LANES`] states at once.
     pub f4: Vec<Force4>,
 }
 

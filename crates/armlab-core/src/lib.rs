@@ -6,6 +6,7 @@
 
 #![warn(missing_docs)]
 
+pub mod batch;
 pub mod control;
 pub mod cpu;
 pub mod data;
@@ -15,7 +16,7 @@ pub mod error;
 pub mod ik;
 pub mod integrate;
 pub mod kinematics;
-pub mod lanes;
+pub mod math;
 pub mod model;
 pub mod simulate;
 pub mod spatial;

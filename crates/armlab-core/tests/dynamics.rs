@@ -13,7 +13,8 @@
 //!   For the energy the scale includes the rounding floor of evaluating E itself, 4e-15 |E| / h
 //!   (|E| reaches 1e3 J on the random chains, so the floor is ~4e-9 J/s there).
 
-use armlab_core::dynamics::{self as dyn_, batch};
+use armlab_core::batch;
+use armlab_core::dynamics as dyn_;
 use armlab_core::kinematics::{self as kin, JacobianFrame};
 use armlab_core::model::Drive;
 use armlab_core::spatial::{Mat3, Se3, Vec3};
@@ -479,7 +480,7 @@ proptest! {
         }
     }
 
-    /// The batch kernels (several states side by side, `armlab_core::lanes`) give what one-state
+    /// The batch kernels (several states side by side, `armlab_core::batch`) give what one-state
     /// calls give, bit for bit: RNEA with and without drives, g and C qd + g, on 9 states (two
     /// groups of four and one left over) of a random chain whose first joints have drives.
     #[test]

@@ -7,6 +7,7 @@
 //! - `Jdot qd` equals the finite difference of `J(q + h qd) qd` (tolerance 1e-6).
 //! - Batches equal single calls exactly, on and off the parallel path.
 
+use armlab_core::batch;
 use armlab_core::kinematics::{self as kin, JacobianFrame};
 use armlab_core::spatial::{log_so3, Se3, Vec3};
 use armlab_core::{Convention, Data, DhRow, Inertial, JointSpec, JointType, Model, ModelBuilder};
@@ -148,7 +149,7 @@ proptest! {
         }
     }
 
-    /// Batches (four states at a time by the batch kernels of `armlab_core::lanes`, the rest one by
+    /// Batches (four states at a time by the batch kernels of `armlab_core::batch`, the rest one by
     /// one) equal one-state calls bit for bit: 9 states, two groups of four and one left over.
     #[test]
     fn batch_equals_single((rows, modified, q, _qd, tool) in chain_strategy()) {
@@ -159,11 +160,11 @@ proptest! {
             .flat_map(|k| q.iter().enumerate().map(move |(i, v)| v + 0.7 * (k as f64 + i as f64).sin()))
             .collect();
         let mut out = vec![0.0; count * 16];
-        kin::fk_batch(&model, &qs, &mut out).unwrap();
+        batch::fk_batch(&model, &qs, &mut out).unwrap();
         let mut d = Data::new(&model);
         for frame in [JacobianFrame::Base, JacobianFrame::Tool] {
             let mut jout = vec![0.0; count * 6 * n];
-            kin::jacobian_batch(&model, &qs, frame, &mut jout).unwrap();
+            batch::jacobian_batch(&model, &qs, frame, &mut jout).unwrap();
             for k in 0..count {
                 let t = fk(&model, &qs[k * n..(k + 1) * n]);
                 let mut m = [0.0; 16];
@@ -246,7 +247,7 @@ fn batch_parallel_path_equals_serial() {
         .map(|k| ((k * 7919) % 1000) as f64 * 1e-3 - 0.5)
         .collect();
     let mut out = vec![0.0; count * 16];
-    kin::fk_batch(&model, &qs, &mut out).unwrap();
+    batch::fk_batch(&model, &qs, &mut out).unwrap();
     for k in (0..count).step_by(997) {
         let mut m = [0.0; 16];
         fk(&model, &qs[k * 4..(k + 1) * 4]).write_row_major(&mut m);
@@ -267,8 +268,8 @@ fn bad_input_is_an_error_not_a_panic() {
         Err(armlab_core::Error::NonFinite { index: 1, .. })
     ));
     let mut out = vec![0.0; 16];
-    assert!(kin::fk_batch(&model, &[0.0; 5], &mut out).is_err());
-    assert!(kin::fk_batch(&model, &[0.0; 8], &mut out).is_err()); // out too small
+    assert!(batch::fk_batch(&model, &[0.0; 5], &mut out).is_err());
+    assert!(batch::fk_batch(&model, &[0.0; 8], &mut out).is_err()); // out too small
 }
 
 #[test]

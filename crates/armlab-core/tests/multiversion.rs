@@ -75,15 +75,15 @@ fn everything(model: &Model, q: &[f64], qd: &[f64], x: &[f64]) -> Vec<u64> {
     };
     let (qs, qds, xs) = (rows(q), rows(qd), rows(x));
     let mut t4 = vec![0.0; 64];
-    kinematics::fk_batch(model, &qs, &mut t4).unwrap();
+    armlab_core::batch::fk_batch(model, &qs, &mut t4).unwrap();
     out.extend_from_slice(&t4);
     let mut j4 = vec![0.0; 24 * n];
-    kinematics::jacobian_batch(model, &qs, JacobianFrame::Tool, &mut j4).unwrap();
+    armlab_core::batch::jacobian_batch(model, &qs, JacobianFrame::Tool, &mut j4).unwrap();
     out.extend_from_slice(&j4);
     let mut tau4 = vec![0.0; 4 * n];
-    dynamics::batch::rnea_batch(model, &qs, &qds, &xs, None, &mut tau4).unwrap();
+    armlab_core::batch::rnea_batch(model, &qs, &qds, &xs, None, &mut tau4).unwrap();
     out.extend_from_slice(&tau4);
-    dynamics::batch::gravity_batch(model, &qs, &mut tau4).unwrap();
+    armlab_core::batch::gravity_batch(model, &qs, &mut tau4).unwrap();
     out.extend_from_slice(&tau4);
     out.iter().map(|v| v.to_bits()).collect()
 }

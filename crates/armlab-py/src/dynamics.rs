@@ -5,7 +5,8 @@
 //! with the model's own workspace; a batch runs in parallel with the GIL released. The result has
 //! shape `(n,)`, `(n, n)` or a float for one state and `(N, n)`, `(N, n, n)` or `(N,)` for a batch.
 
-use armlab_core::dynamics::{self as dy, batch};
+use armlab_core::batch;
+use armlab_core::dynamics as dy;
 use armlab_core::{Data, Model};
 use numpy::{PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::prelude::*;

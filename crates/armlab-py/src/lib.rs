@@ -303,7 +303,7 @@ impl PyModel {
                 })
             }),
             Some(rows) => fill(py, &[rows, 4, 4], out, &[qs], |o| {
-                py.detach(|| guard(|| kin::fk_batch(model, qs, o)))
+                py.detach(|| guard(|| armlab_core::batch::fk_batch(model, qs, o)))
             }),
         }
     }
@@ -331,7 +331,7 @@ impl PyModel {
                 })
             }),
             Some(rows) => fill(py, &[rows, n + 2, 4, 4], out, &[qs], |o| {
-                py.detach(|| guard(|| kin::fk_all_batch(model, qs, o)))
+                py.detach(|| guard(|| armlab_core::batch::fk_all_batch(model, qs, o)))
             }),
         }
     }
@@ -359,7 +359,7 @@ impl PyModel {
                 })
             }),
             Some(rows) => fill(py, &[rows, 6, n], out, &[qs], |o| {
-                py.detach(|| guard(|| kin::jacobian_batch(model, qs, frame, o)))
+                py.detach(|| guard(|| armlab_core::batch::jacobian_batch(model, qs, frame, o)))
             }),
         }
     }
@@ -399,7 +399,9 @@ impl PyModel {
                 // SAFETY: `out` was just created here and is not shared.
                 let o = unsafe { out.as_slice_mut()? };
                 let (qs, qds) = (q.slice(), qd.slice());
-                py.detach(|| guard(|| kin::jacobian_dot_qd_batch(model, qs, qds, frame, o)))?;
+                py.detach(|| {
+                    guard(|| armlab_core::batch::jacobian_dot_qd_batch(model, qs, qds, frame, o))
+                })?;
                 Ok(out.into_any())
             }
         }

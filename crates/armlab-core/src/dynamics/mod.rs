@@ -6,7 +6,7 @@
 //!   ([`coriolis`], so `Mdot - 2C` is skew-symmetric), `g` the torque that holds the arm still
 //!   ([`rnea::gravity`]), computed by the recursive Newton-Euler algorithm ([`mod@rnea`]) and the
 //!   articulated-body algorithm ([`mod@aba`]); kinetic and potential energy in [`energy`]; `M^-1` by a
-//!   Cholesky factorisation in [`minv`]; batches over many states in [`batch`];
+//!   Cholesky factorisation in [`minv`]; batches over many states in [`crate::batch`];
 //! - the joints' drives ([`crate::model::Drive`]): `tau_f` the friction (viscous, smooth Coulomb,
 //!   Stribeck), opposing motion, and the rotors' reflected inertia (armature) on the diagonal of `M`.
 //!   With them the power balance is `dE/dt = qd . (tau - tau_f)`, `E` including `1/2 armature qd^2`;
@@ -20,7 +20,6 @@
 //! Table 5.1). Nothing is allocated per call: every intermediate lives in [`Data`].
 
 pub mod aba;
-pub mod batch;
 pub mod coriolis;
 pub mod crba;
 pub mod energy;

@@ -23,7 +23,6 @@
 
 use crate::data::Data;
 use crate::error::Result;
-use crate::lanes::{inertia_mul_motion, parent_frame4, splat3, Force4, Motion4, F4};
 use crate::model::Model;
 use crate::spatial::{cross3, mat_tr_vec, Force, Motion};
 
@@ -211,86 +210,5 @@ fn backward_pass(model: &Model, data: &Data, tau: &mut [f64], n: usize) {
         let f = forces[i] + carried;
         tau[i] = project(joints[i].joint_type, &f);
         carried = frames[i].act_force(&f);
-    }
-}
-
-crate::cpu::multiversion! {
-/// [`rnea_unchecked`] of [`LANES`](crate::lanes::LANES) states at once, without a tool wrench (the batch kernel, see
-/// [`crate::lanes`]): `q`, and `qd`, `qdd` unless `None` (zeros), are [`LANES`](crate::lanes::LANES) rows of `n` values;
-/// `tau` receives [`LANES`](crate::lanes::LANES) rows of `n` torques. Uses `data.frames4` and `data.f4`.
-pub(crate) fn rnea_lanes_unchecked(
-    model: &Model,
-    data: &mut Data,
-    q: &[f64],
-    qd: Option<&[f64]>,
-    qdd: Option<&[f64]>,
-    tau: &mut [f64],
-) {
-    let n = model.n();
-    let frames = &mut data.frames4[..n];
-    for (i, (x, j)) in frames.iter_mut().zip(model.joints()).enumerate() {
-        *x = parent_frame4(j, F4::gather(q, n, i));
-    }
-    match (qd, qdd) {
-        (Some(qd), Some(qdd)) => forward_pass4::<true, true>(model, data, qd, qdd),
-        (Some(qd), None) => forward_pass4::<true, false>(model, data, qd, qd),
-        (None, Some(qdd)) => forward_pass4::<false, true>(model, data, qdd, qdd),
-        (None, None) => forward_pass4::<false, false>(model, data, q, q),
-    }
-    backward_pass4(model, data, tau);
-}
-}
-
-/// [`forward_pass`] of [`LANES`](crate::lanes::LANES) states (rows of `n` values in `qd`, `qdd`).
-#[inline(always)]
-fn forward_pass4<const VEL: bool, const ACC: bool>(
-    model: &Model,
-    data: &mut Data,
-    qd: &[f64],
-    qdd: &[f64],
-) {
-    let n = model.n();
-    let mut v = Motion4::default();
-    let mut a = Motion4 {
-        v: splat3(&-model.gravity()),
-        ..Motion4::default()
-    };
-    let joints = &model.joints()[..n];
-    let inertias = &model.body_inertias()[..n];
-    let frames = &data.frames4[..n];
-    let forces = &mut data.f4[..n];
-    for i in 0..n {
-        let (x, jt, inertia) = (&frames[i], joints[i].joint_type, &inertias[i]);
-        a = x.inv_act_motion(&a);
-        if ACC {
-            a.add_subspace(jt, F4::gather(qdd, n, i));
-        }
-        if VEL {
-            let qdi = F4::gather(qd, n, i);
-            v = x.inv_act_motion(&v);
-            a = a + v.cross_subspace(jt, qdi);
-            v.add_subspace(jt, qdi);
-            forces[i] =
-                inertia_mul_motion(inertia, &a) + v.cross_force(&inertia_mul_motion(inertia, &v));
-        } else {
-            forces[i] = inertia_mul_motion(inertia, &a);
-        }
-    }
-}
-
-/// [`backward_pass`] of [`LANES`](crate::lanes::LANES) states: torques into [`LANES`](crate::lanes::LANES) rows of `tau`.
-#[inline(always)]
-fn backward_pass4(model: &Model, data: &Data, tau: &mut [f64]) {
-    let n = model.n();
-    let joints = &model.joints()[..n];
-    let frames = &data.frames4[..n];
-    let forces = &data.f4[..n];
-    let mut carried = Force4::default();
-    for i in (0..n).rev() {
-        let f = forces[i] + carried;
-        f.project(joints[i].joint_type).scatter(tau, n, i);
-        if i > 0 {
-            carried = frames[i].act_force(&f);
-        }
     }
 }

@@ -1,72 +1,22 @@
-//! Batches of the dynamics over many states: inputs of `N * n` values (row-major, one state a row),
-//! outputs of `N * k` values. Large batches run on all cores (rayon), each worker with its own
-//! [`Data`]; nothing else is allocated per state. The per-state algorithms are those of the sibling
-//! files; see there for the sources.
-
-use rayon::prelude::*;
+//! Batches of the dynamics: inputs of `N * n` values (row-major, one state a row), outputs of
+//! `N * k` values, run by the driver of [`super`] with the [`super::DYNAMICS`] grain; the RNEA and
+//! its special cases four states at a time by [`super::kernels`]. The per-state algorithms and
+//! their sources are in [`crate::dynamics`].
 
 use crate::data::Data;
+use crate::dynamics::aba::aba_unchecked;
+use crate::dynamics::check_result;
+use crate::dynamics::coriolis::coriolis_unchecked;
+use crate::dynamics::crba::crba_unchecked;
+use crate::dynamics::energy::{kinetic_unchecked, potential_unchecked};
+use crate::dynamics::minv::minv_unchecked;
+use crate::dynamics::rnea::{add_drive, rnea_unchecked};
 use crate::error::{Error, Result};
-use crate::kinematics::check_batch;
-use crate::lanes::LANES;
 use crate::model::Model;
 use crate::spatial::Force;
 
-use super::aba::aba_unchecked;
-use super::coriolis::coriolis_unchecked;
-use super::crba::crba_unchecked;
-use super::energy::{kinetic_unchecked, potential_unchecked};
-use super::minv::minv_unchecked;
-use super::rnea::{add_drive, rnea_lanes_unchecked, rnea_unchecked};
-use super::{check_out, check_result};
-
-/// Below this many states a batch runs on the calling thread only.
-const PARALLEL_THRESHOLD: usize = 256;
-/// States per parallel work item.
-const CHUNK: usize = 256;
-
-/// Runs `f(data, row, out_row)` for every row of a batch of `count` states, in parallel for large
-/// batches; stops at the first error.
-pub fn for_each_row<F>(
-    model: &Model,
-    count: usize,
-    out: &mut [f64],
-    stride: usize,
-    f: F,
-) -> Result<()>
-where
-    F: Fn(&mut Data, usize, &mut [f64]) -> Result<()> + Sync,
-{
-    for_each_chunk(model, count, out, stride, |data, first, oc| {
-        for (k, o) in oc.chunks_exact_mut(stride).enumerate() {
-            f(data, first + k, o)?;
-        }
-        Ok(())
-    })
-}
-
-/// Runs `f(data, first_row, out_rows)` over consecutive runs of rows (up to [`CHUNK`] of them) that
-/// cover a batch of `count` states, in parallel for large batches; stops at the first error.
-fn for_each_chunk<F>(
-    model: &Model,
-    count: usize,
-    out: &mut [f64],
-    stride: usize,
-    f: F,
-) -> Result<()>
-where
-    F: Fn(&mut Data, usize, &mut [f64]) -> Result<()> + Sync,
-{
-    check_out("out", out, count * stride)?;
-    if count < PARALLEL_THRESHOLD {
-        return f(&mut Data::new(model), 0, out);
-    }
-    // One workspace per rayon job (not per chunk): `try_for_each_init` makes it when a thread
-    // starts on a share of the chunks.
-    out.par_chunks_mut(CHUNK * stride)
-        .enumerate()
-        .try_for_each_init(|| Data::new(model), |data, (c, oc)| f(data, c * CHUNK, oc))
-}
+use super::kernels::rnea_lanes_unchecked;
+use super::{for_each_chunk, for_each_row, row, rows, DYNAMICS, LANES};
 
 /// RNEA (or its special cases, `None` standing for zero `qd` or `qdd`) of the rows `first..` of a
 /// batch into `out` (as many rows as it holds): [`LANES`] states at a time by the batch kernel
@@ -111,26 +61,6 @@ fn rnea_rows(
     check_result(what, out)
 }
 
-/// Checks batches of joint vectors that must have the same number of rows; returns it.
-fn rows(model: &Model, inputs: &[(&str, &[f64])]) -> Result<usize> {
-    let mut count = None;
-    for (what, x) in inputs {
-        let c = check_batch(what, model, x)?;
-        match count {
-            None => count = Some(c),
-            Some(first) if first != c => {
-                return Err(Error::DimensionMismatch {
-                    what: what.to_string(),
-                    expected: format!("{first} rows like {}", inputs[0].0),
-                    got: format!("{c} rows"),
-                });
-            }
-            _ => {}
-        }
-    }
-    Ok(count.unwrap_or(0))
-}
-
 /// Tool wrenches of a batch: none, one for every state (6 values) or one per state (`N * 6`).
 enum Wrenches<'a> {
     None,
@@ -172,13 +102,8 @@ fn wrenches(f_tool: Option<&[f64]>, count: usize) -> Result<Wrenches<'_>> {
     })
 }
 
-#[inline]
-fn row(x: &[f64], n: usize, k: usize) -> &[f64] {
-    &x[k * n..(k + 1) * n]
-}
-
 /// RNEA of a batch: `qs`, `qds`, `qdds` of `N * n` values; `f_tool` none, 6 values (every state) or
-/// `N * 6`; `out` receives `N * n` torques, friction and rotor armature included (as [`super::rnea()`]).
+/// `N * 6`; `out` receives `N * n` torques, friction and rotor armature included (as [`crate::dynamics::rnea()`]).
 pub fn rnea_batch(
     model: &Model,
     qs: &[f64],
@@ -192,7 +117,7 @@ pub fn rnea_batch(
 
 /// RNEA of a batch: `qs`, `qds`, `qdds` of `N * n` values; `f_tool` none, 6 values (every state) or
 /// `N * 6`; `out` receives `N * n` torques; `drive` adds the joints' friction and rotor armature
-/// (as [`super::rnea()`]) or leaves the rigid-body torque alone (as [`super::rnea_rigid()`]).
+/// (as [`crate::dynamics::rnea()`]) or leaves the rigid-body torque alone (as [`crate::dynamics::rnea_rigid()`]).
 pub fn rnea_batch_with(
     model: &Model,
     qs: &[f64],
@@ -206,7 +131,7 @@ pub fn rnea_batch_with(
     let w = wrenches(f_tool, count)?;
     let n = model.n();
     if let Wrenches::None = w {
-        return for_each_chunk(model, count, out, n, |data, first, o| {
+        return for_each_chunk(model, count, out, n, DYNAMICS, |data, first, o| {
             rnea_rows(
                 model,
                 data,
@@ -220,7 +145,7 @@ pub fn rnea_batch_with(
             )
         });
     }
-    for_each_row(model, count, out, n, |data, k, o| {
+    for_each_row(model, count, out, n, DYNAMICS, |data, k, o| {
         let fk = w.get(k);
         let (q, qd, qdd) = (row(qs, n, k), row(qds, n, k), row(qdds, n, k));
         rnea_unchecked(model, data, q, Some(qd), Some(qdd), fk.as_ref(), o);
@@ -234,7 +159,7 @@ pub fn rnea_batch_with(
 /// `C qd + g` of a batch into `out` (`N * n`).
 pub fn bias_batch(model: &Model, qs: &[f64], qds: &[f64], out: &mut [f64]) -> Result<()> {
     let count = rows(model, &[("q", qs), ("qd", qds)])?;
-    for_each_chunk(model, count, out, model.n(), |data, first, o| {
+    for_each_chunk(model, count, out, model.n(), DYNAMICS, |data, first, o| {
         rnea_rows(model, data, first, qs, Some(qds), None, false, "bias", o)
     })
 }
@@ -242,7 +167,7 @@ pub fn bias_batch(model: &Model, qs: &[f64], qds: &[f64], out: &mut [f64]) -> Re
 /// `g(q)` of a batch into `out` (`N * n`).
 pub fn gravity_batch(model: &Model, qs: &[f64], out: &mut [f64]) -> Result<()> {
     let count = rows(model, &[("q", qs)])?;
-    for_each_chunk(model, count, out, model.n(), |data, first, o| {
+    for_each_chunk(model, count, out, model.n(), DYNAMICS, |data, first, o| {
         rnea_rows(model, data, first, qs, None, None, false, "g", o)
     })
 }
@@ -251,7 +176,7 @@ pub fn gravity_batch(model: &Model, qs: &[f64], out: &mut [f64]) -> Result<()> {
 pub fn mass_matrix_batch(model: &Model, qs: &[f64], out: &mut [f64]) -> Result<()> {
     let count = rows(model, &[("q", qs)])?;
     let n = model.n();
-    for_each_row(model, count, out, n * n, |data, k, o| {
+    for_each_row(model, count, out, n * n, DYNAMICS, |data, k, o| {
         crba_unchecked(model, data, row(qs, n, k), o);
         check_result("M", o)
     })
@@ -261,7 +186,7 @@ pub fn mass_matrix_batch(model: &Model, qs: &[f64], out: &mut [f64]) -> Result<(
 pub fn inverse_mass_matrix_batch(model: &Model, qs: &[f64], out: &mut [f64]) -> Result<()> {
     let count = rows(model, &[("q", qs)])?;
     let n = model.n();
-    for_each_row(model, count, out, n * n, |data, k, o| {
+    for_each_row(model, count, out, n * n, DYNAMICS, |data, k, o| {
         minv_unchecked(model, data, row(qs, n, k), o)?;
         check_result("M^-1", o)
     })
@@ -271,7 +196,7 @@ pub fn inverse_mass_matrix_batch(model: &Model, qs: &[f64], out: &mut [f64]) -> 
 pub fn coriolis_batch(model: &Model, qs: &[f64], qds: &[f64], out: &mut [f64]) -> Result<()> {
     let count = rows(model, &[("q", qs), ("qd", qds)])?;
     let n = model.n();
-    for_each_row(model, count, out, n * n, |data, k, o| {
+    for_each_row(model, count, out, n * n, DYNAMICS, |data, k, o| {
         coriolis_unchecked(model, data, row(qs, n, k), row(qds, n, k), o);
         check_result("C", o)
     })
@@ -289,7 +214,7 @@ pub fn aba_batch(
     let count = rows(model, &[("q", qs), ("qd", qds), ("tau", taus)])?;
     let w = wrenches(f_tool, count)?;
     let n = model.n();
-    for_each_row(model, count, out, n, |data, k, o| {
+    for_each_row(model, count, out, n, DYNAMICS, |data, k, o| {
         let fk = w.get(k);
         let (q, qd, tau) = (row(qs, n, k), row(qds, n, k), row(taus, n, k));
         aba_unchecked(model, data, q, qd, tau, fk.as_ref(), o)?;
@@ -301,7 +226,7 @@ pub fn aba_batch(
 pub fn kinetic_energy_batch(model: &Model, qs: &[f64], qds: &[f64], out: &mut [f64]) -> Result<()> {
     let count = rows(model, &[("q", qs), ("qd", qds)])?;
     let n = model.n();
-    for_each_row(model, count, out, 1, |data, k, o| {
+    for_each_row(model, count, out, 1, DYNAMICS, |data, k, o| {
         o[0] = kinetic_unchecked(model, data, row(qs, n, k), row(qds, n, k));
         check_result("kinetic energy", o)
     })
@@ -311,7 +236,7 @@ pub fn kinetic_energy_batch(model: &Model, qs: &[f64], qds: &[f64], out: &mut [f
 pub fn potential_energy_batch(model: &Model, qs: &[f64], out: &mut [f64]) -> Result<()> {
     let count = rows(model, &[("q", qs)])?;
     let n = model.n();
-    for_each_row(model, count, out, 1, |data, k, o| {
+    for_each_row(model, count, out, 1, DYNAMICS, |data, k, o| {
         o[0] = potential_unchecked(model, data, row(qs, n, k));
         check_result("potential energy", o)
     })

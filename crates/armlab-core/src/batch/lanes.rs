@@ -14,8 +14,9 @@
 
 use std::ops::{Add, AddAssign, Mul, Neg, Sub};
 
+use crate::math::{sin_cos_in_range, sin_cos_reduced, Real};
 use crate::model::{Joint, JointType, Model};
-use crate::spatial::{sin_cos_in_range, sin_cos_reduced, Real, RigidInertia, Se3, Vec3};
+use crate::spatial::{RigidInertia, Se3, Vec3};
 
 /// States processed side by side.
 pub const LANES: usize = 4;
@@ -123,7 +124,7 @@ impl Real for F4 {
     }
 }
 
-/// `(sin x, cos x)` of each lane, as [`crate::spatial::sin_cos`] computes them (lanes outside its
+/// `(sin x, cos x)` of each lane, as [`crate::math::sin_cos`] computes them (lanes outside its
 /// reduced range fall back to it one by one).
 #[inline(always)]
 pub fn sin_cos4(x: F4) -> (F4, F4) {
@@ -139,7 +140,7 @@ pub fn sin_cos4(x: F4) -> (F4, F4) {
 fn sin_cos4_slow(x: F4) -> (F4, F4) {
     let (mut s, mut c) = (F4::zero(), F4::zero());
     for k in 0..LANES {
-        (s.0[k], c.0[k]) = crate::spatial::sin_cos(x.0[k]);
+        (s.0[k], c.0[k]) = crate::math::sin_cos(x.0[k]);
     }
     (s, c)
 }
@@ -517,7 +518,7 @@ mod tests {
             let x = F4([chunk[0], chunk[1], chunk[2], chunk[3]]);
             let (s, c) = sin_cos4(x);
             for k in 0..LANES {
-                let (s0, c0) = crate::spatial::sin_cos(x.0[k]);
+                let (s0, c0) = crate::math::sin_cos(x.0[k]);
                 assert_eq!(
                     (s.0[k].to_bits(), c.0[k].to_bits()),
                     (s0.to_bits(), c0.to_bits())
