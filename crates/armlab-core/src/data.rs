@@ -8,8 +8,8 @@ use crate::spatial::{ArticulatedInertia, Force, Motion, RigidInertia, Se3, Spati
 /// Scratch space for the algorithms: nothing is allocated after [`Data::new`].
 ///
 /// The kinematics fill `joint_frames` and `omega`; the dynamics (`crate::dynamics`) use the other
-/// fields, whose meaning is given per algorithm in its file (Featherstone's symbols: `X`, `v`, `a`,
-/// `f`, `S`, `I^c`, `I^A`, `p^A`, `U`, `D`, `u`).
+/// fields, each named for the one quantity it holds (Featherstone's symbols: `X`, `c`, `f`, `S`,
+/// `I^c`, `I^A`, `p^A`, `U`, `D`, `u`; see each algorithm's file).
 #[derive(Debug, Clone)]
 pub struct Data {
     /// `T_0_Ji`: pose of each joint frame in frame 0, after the joint's motion.
@@ -18,12 +18,12 @@ pub struct Data {
     pub omega: Vec<Vec3>,
     /// `X_i`: pose of joint frame i in joint frame i-1 (frame 0 for the first) at the current q.
     pub parent_frames: Vec<Se3>,
-    /// Spatial velocity of each body.
-    pub v: Vec<Motion>,
-    /// Spatial acceleration of each body (or the velocity-product term `c_i` of the ABA).
-    pub a: Vec<Motion>,
-    /// Spatial force on each body (or the bias force `p^A_i` of the ABA).
+    /// The velocity-product acceleration `c_i = v_i × S_i qd_i` of each body, of the ABA.
+    pub c: Vec<Motion>,
+    /// The net spatial force `f_i` each body needs, of the RNEA (the tool wrench subtracted).
     pub f: Vec<Force>,
+    /// The articulated-body bias force `p^A_i` of each body, of the ABA.
+    pub p_a: Vec<Force>,
     /// Joint motion subspace `S_i` (a unit twist), in the frame the algorithm works in.
     pub s: Vec<Motion>,
     /// Its time derivative `dS_i/dt` (the Coriolis matrix works in frame 0, where S moves).
@@ -42,7 +42,7 @@ pub struct Data {
     /// `U_i = I^A_i S_i` of the ABA, in the parent joint's frame (the first joint's in its own).
     pub u: Vec<Force>,
     /// `1 / D_i`, `D_i = S_i^T U_i`, of the ABA.
-    pub d: Vec<f64>,
+    pub d_inv: Vec<f64>,
     /// `u_i - U_i · c_i`, `u_i = tau_i - S_i^T p^A_i`, of the ABA (the first joint's `u_1`).
     pub u_scalar: Vec<f64>,
     /// An n x n matrix, row-major (the mass matrix).
@@ -65,9 +65,9 @@ impl Data {
             joint_frames: vec![Se3::identity(); n],
             omega: vec![Vec3::zeros(); n],
             parent_frames: vec![Se3::identity(); n],
-            v: vec![Motion::zero(); n],
-            a: vec![Motion::zero(); n],
+            c: vec![Motion::zero(); n],
             f: vec![Force::zero(); n],
+            p_a: vec![Force::zero(); n],
             s: vec![Motion::zero(); n],
             s_dot: vec![Motion::zero(); n],
             inertia: vec![RigidInertia::zero(); n],
@@ -76,7 +76,7 @@ impl Data {
             terms: vec![Force::zero(); n],
             weights: vec![0.0; n],
             u: vec![Force::zero(); n],
-            d: vec![0.0; n],
+            d_inv: vec![0.0; n],
             u_scalar: vec![0.0; n],
             mass: vec![0.0; n * n],
             factor: vec![0.0; n * n],
@@ -93,9 +93,9 @@ impl Data {
         let ok = self.joint_frames.len() == n
             && self.omega.len() == n
             && self.parent_frames.len() == n
-            && self.v.len() == n
-            && self.a.len() == n
+            && self.c.len() == n
             && self.f.len() == n
+            && self.p_a.len() == n
             && self.s.len() == n
             && self.s_dot.len() == n
             && self.inertia.len() == n
@@ -104,7 +104,7 @@ impl Data {
             && self.terms.len() == n
             && self.weights.len() == n
             && self.u.len() == n
-            && self.d.len() == n
+            && self.d_inv.len() == n
             && self.u_scalar.len() == n
             && self.mass.len() == n * n
             && self.factor.len() == n * n

@@ -81,11 +81,11 @@ fn aba_n(
     let inertias = &model.body_inertias()[..n];
     place_frames(model, &mut data.parent_frames[..n], &q[..n]);
     let (qd, tau, qdd) = (&qd[..n], &tau[..n], &mut qdd[..n]);
-    // Pass 1: velocities, velocity-product accelerations c_i (in data.a) and bias forces p^A_i
-    // (in data.f).
+    // Pass 1: velocities, velocity-product accelerations c_i (in data.c) and bias forces p^A_i
+    // (in data.p_a).
     {
         let frames = &data.parent_frames[..n];
-        let (cs, ps) = (&mut data.a[..n], &mut data.f[..n]);
+        let (cs, ps) = (&mut data.c[..n], &mut data.p_a[..n]);
         // The first body moves with its joint alone: v_1 = S qd_1, c_1 = 0.
         let mut v = along(joints[0].joint_type, qd[0]);
         cs[0] = Motion::zero();
@@ -101,7 +101,7 @@ fn aba_n(
     }
     if let Some(w) = f_tool {
         let fw = tool_wrench_in_last_frame(model, &data.parent_frames, w);
-        data.f[n - 1] -= fw;
+        data.p_a[n - 1] -= fw;
     }
     // Pass 2: articulated-body inertias and bias forces, tip to base.
     if n <= LOW_RANK_MAX {
@@ -112,9 +112,9 @@ fn aba_n(
     // Pass 3: accelerations, base to tip.
     let frames = &data.parent_frames[..n];
     let (cs, us, ds, uss) = (
-        &data.a[..n],
+        &data.c[..n],
         &data.u[..n],
-        &data.d[..n],
+        &data.d_inv[..n],
         &data.u_scalar[..n],
     );
     // qdd_i = (u_i - U_i · (iX_λ a_λ + c_i)) / D_i. Pass 2 left U_i in the parent's frame for
@@ -139,7 +139,7 @@ fn aba_n(
 const LOW_RANK_MAX: usize = 12;
 
 /// Pass 2 with each `I^A_i` a 6x6 matrix in 3x3 blocks, moved to the parent by a congruence
-/// ([`crate::spatial::Se3::act_articulated`]). Fills `data.u`, `data.d`, `data.u_scalar` (as
+/// ([`crate::spatial::Se3::act_articulated`]). Fills `data.u`, `data.d_inv`, `data.u_scalar` (as
 /// [`crate::data::Data`] describes them).
 #[inline(always)]
 fn articulate_blocks(
@@ -157,8 +157,12 @@ fn articulate_blocks(
     }
     {
         let frames = &data.parent_frames[..n];
-        let (cs, ps, ias) = (&data.a[..n], &mut data.f[..n], &mut data.abi[..n]);
-        let (us, ds, uss) = (&mut data.u[..n], &mut data.d[..n], &mut data.u_scalar[..n]);
+        let (cs, ps, ias) = (&data.c[..n], &mut data.p_a[..n], &mut data.abi[..n]);
+        let (us, ds, uss) = (
+            &mut data.u[..n],
+            &mut data.d_inv[..n],
+            &mut data.u_scalar[..n],
+        );
         for i in (0..n).rev() {
             let jt = joints[i].joint_type;
             let ia = &ias[i];
@@ -213,7 +217,7 @@ fn articulate_blocks(
 /// U_{i+1} U_{i+1}^T / D_{i+1}) X^-1`, so moving it to the parent frame needs only one rigid-body
 /// inertia transform and one force transform per term (24 products), not a 6x6 congruence. The
 /// terms grow by one a joint; for the short chains it is used on this is the cheaper form.
-/// Fills `data.u`, `data.d`, `data.u_scalar` as [`articulate_blocks`] does.
+/// Fills `data.u`, `data.d_inv`, `data.u_scalar` as [`articulate_blocks`] does.
 #[inline(always)]
 fn articulate_low_rank(
     model: &Model,
@@ -227,8 +231,12 @@ fn articulate_low_rank(
     let armatures = &model.armatures()[..n];
     let ideal = model.ideal_drives();
     let frames = &data.parent_frames[..n];
-    let (cs, ps) = (&data.a[..n], &data.f[..n]);
-    let (us, ds, uss) = (&mut data.u[..n], &mut data.d[..n], &mut data.u_scalar[..n]);
+    let (cs, ps) = (&data.c[..n], &data.p_a[..n]);
+    let (us, ds, uss) = (
+        &mut data.u[..n],
+        &mut data.d_inv[..n],
+        &mut data.u_scalar[..n],
+    );
     let (terms, weights) = (&mut data.terms[..n], &mut data.weights[..n]);
     let mut composite = RigidInertia::zero();
     let mut carried_p = Force::zero();
