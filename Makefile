@@ -49,6 +49,7 @@ lint: build
 	cargo clippy --workspace --all-targets --release -q -- -D warnings
 	$(BIN)/ruff check $(PY_DIRS)
 	$(BIN)/ruff format --check $(PY_DIRS)
+	$(BIN)/lint-imports --no-logo
 
 fmt: build
 	cargo fmt --all

@@ -32,7 +32,8 @@ matplotlib.use("Agg")  # files only, no window
 import numpy as np  # noqa: E402
 
 import armlab  # noqa: E402
-from armlab import plot, workspace  # noqa: E402
+from armlab import workspace
+from armlab.viz import plot  # noqa: E402
 
 #: A pose that shows every joint at work: d1 (m), theta2, theta3, theta4 (rad).
 PRRR_POSE = np.array([0.45, 0.6, -1.1, 0.8])

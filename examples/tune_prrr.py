@@ -27,9 +27,9 @@ import matplotlib
 matplotlib.use("Agg")  # files only, no window
 
 import armlab  # noqa: E402
-from armlab.robustness import Perturbation, monte_carlo  # noqa: E402
-from armlab.sweep import Experiment, make_runner, run_sweep  # noqa: E402
-from armlab.tune import tune_gains  # noqa: E402
+from armlab.study.robustness import Perturbation, monte_carlo  # noqa: E402
+from armlab.study.sweep import Experiment, make_runner, run_sweep  # noqa: E402
+from armlab.study.tune import tune_gains  # noqa: E402
 
 
 def main(argv: list[str] | None = None) -> dict:

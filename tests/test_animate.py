@@ -15,8 +15,8 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from PIL import Image
 
 import armlab
-from armlab import animate
-from armlab.simulate import Trajectory
+from armlab.sim.simulate import Trajectory
+from armlab.viz import animation as animate
 
 
 @pytest.fixture(scope="module")

@@ -8,7 +8,7 @@ import typer
 from typer.testing import CliRunner
 
 import armlab
-from armlab._cli_derive import derivation, register
+from armlab.cli.derive import derivation, register
 
 app = typer.Typer()
 register(app)

@@ -17,7 +17,8 @@ import pytest
 import trimesh
 from hypothesis import given, settings
 
-from armlab.design import (
+from armlab.errors import ArgumentError, ModelError, ParseError, ShapeError
+from armlab.model.design import (
     KINDS,
     MATERIALS,
     MassProperties,
@@ -30,7 +31,6 @@ from armlab.design import (
     shape_from_spec,
     shape_mesh,
 )
-from armlab.errors import ArgumentError, ModelError, ParseError, ShapeError
 
 try:
     import tomllib

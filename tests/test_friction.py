@@ -17,6 +17,7 @@ from hypothesis import strategies as st
 import armlab
 from armlab import dynamics
 from armlab.errors import ModelError, ParseError
+from armlab.io import toml
 from oracles.dynamics_oracles import relative_error
 from test_dynamics import derivative, inertial_chains, random_state
 
@@ -242,7 +243,7 @@ inertia = [0.01, 0.01, 0.01, 0.0, 0.0, 0.0]
 def _load(text, tmp_path):
     p = tmp_path / "one.toml"
     p.write_text(text)
-    return armlab.Robot.from_toml(p)
+    return armlab.load(p)
 
 
 def test_toml_drive_keys_and_round_trip(tmp_path):
@@ -261,18 +262,18 @@ def test_toml_drive_keys_and_round_trip(tmp_path):
     np.testing.assert_array_equal(robot.viscous, [0.8, 0.1])
     np.testing.assert_array_equal(robot.gear_ratio, [101.0, 1.0])
     np.testing.assert_array_equal(robot.armature, [101.0**2 * 3.3e-5, 0.0])
-    text = robot.to_toml()
+    text = toml.dumps(robot)
     assert "rotor_inertia" in text and "gear_ratio" in text
     back = _load(text, tmp_path)
     for key in ("viscous", "coulomb", "coulomb_velocity", "stribeck", "stribeck_velocity"):
         np.testing.assert_array_equal(getattr(back, key), getattr(robot, key))
     np.testing.assert_array_equal(back.rotor_inertia, robot.rotor_inertia)
     np.testing.assert_array_equal(back.gear_ratio, robot.gear_ratio)
-    assert back.to_toml() == text
+    assert toml.dumps(back) == text
     q, qd, qdd = np.array([0.3, 0.1]), np.array([0.7, -0.2]), np.array([1.0, 2.0])
     np.testing.assert_array_equal(back.rnea(q, qd, qdd), robot.rnea(q, qd, qdd))
     # Defaults are not written; a converted robot keeps its drives.
-    assert "viscous" not in armlab.load("prrr").to_toml()
+    assert "viscous" not in toml.dumps(armlab.load("prrr"))
     np.testing.assert_array_equal(robot.to_convention("standard").armature, robot.armature)
 
 

@@ -28,12 +28,13 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import armlab
-from armlab import _toml, design
 from armlab.io import mjcf as io_mjcf
+from armlab.io import toml as _toml
 from armlab.io import urdf as io_urdf
 from armlab.io.mjcf import to_mjcf, write_mjcf
 from armlab.io.urdf import load_urdf, to_urdf, write_urdf
-from armlab.model import pose_matrix
+from armlab.model import design
+from armlab.model.robot import pose_matrix
 
 DATA = Path(__file__).parent / "data"
 SERIAL_ARM = DATA / "serial_arm.urdf"
@@ -646,7 +647,7 @@ def test_random_chain_urdf_round_trip(chain):
 def test_imported_robot_survives_toml_and_reexport(chain):
     robot, q = chain
     imported = load_urdf(to_urdf(robot))
-    reloaded = _toml.loads(imported.to_toml(), armlab.Robot)
+    reloaded = _toml.loads(_toml.dumps(imported))
     check_round_trip(robot, reloaded, [q])
     # A general chain (axis-aligning post) exports as well.
     check_kinematics(imported, pin_oracle(imported), [q], "pinocchio, re-export")
@@ -718,7 +719,7 @@ def test_hand_written_urdf_shapes_and_base_shapes():
 
 def test_hand_written_urdf_survives_toml():
     robot = armlab.load(SERIAL_ARM)
-    again = _toml.loads(robot.to_toml(), armlab.Robot)
+    again = _toml.loads(_toml.dumps(robot))
     assert again.equals(robot)
     for q in random_states(robot, 10, seed=16):
         assert_close(again.fk(q), robot.fk(q), atol=0)

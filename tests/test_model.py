@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import armlab
-from armlab import _toml
+from armlab.io import toml as _toml
 
 MINIMAL = """
 name = "two"
@@ -35,7 +35,7 @@ inertia = [0.01, 0.1, 0.1, 0, 0, 0]
 
 
 def loads(text: str):
-    return _toml.loads(textwrap.dedent(text), armlab.Robot, path="arm.toml")
+    return _toml.loads(textwrap.dedent(text), path="arm.toml")
 
 
 def test_minimal_model_loads_with_units_converted():
@@ -51,7 +51,7 @@ def test_minimal_model_loads_with_units_converted():
 def test_bundled_models_round_trip_exactly(name, tmp_path):
     r = armlab.load(name)
     path = tmp_path / f"{name}.toml"
-    r.to_toml(path)
+    armlab.save(r, path)
     back = armlab.load(path)
     assert back.to_dict() == r.to_dict()
     assert back.equals(r)
@@ -62,7 +62,7 @@ def test_bundled_models_round_trip_exactly(name, tmp_path):
         np.testing.assert_array_equal(a.com, b.com)
         np.testing.assert_array_equal(a.inertia, b.inertia)
     # and once more: the written file is a fixed point
-    assert back.to_toml() == r.to_toml()
+    assert _toml.dumps(back) == _toml.dumps(r)
 
 
 def test_from_dh_round_trips_through_toml(tmp_path):
@@ -76,11 +76,11 @@ def test_from_dh_round_trips_through_toml(tmp_path):
         masses=[2.0, 1.0],
         coms=[[0, 0, 0.1], [0.1, 0, 0]],
         inertias=[np.diag([0.1, 0.2, 0.25]), np.diag([0.05, 0.05, 0.01])],
-        tool=armlab.model.pose_matrix([0.1, 0.2, 0.3], [0.3, -0.2, 0.1]),
+        tool=armlab.model.robot.pose_matrix([0.1, 0.2, 0.3], [0.3, -0.2, 0.1]),
         name="custom",
         poses={"home": [0.1, 0.2]},
     )
-    r.to_toml(tmp_path / "c.toml")
+    armlab.save(r, tmp_path / "c.toml")
     back = armlab.load(tmp_path / "c.toml")
     assert back.to_dict() == r.to_dict()
     np.testing.assert_array_equal(back.fk([0.3, 0.1]), r.fk([0.3, 0.1]))
@@ -92,7 +92,7 @@ def test_prrr_design_values():
     assert r.joint_types == ("prismatic", "revolute", "revolute", "revolute")
     rows = [(row.a, row.alpha, row.d) for row in r.dh]
     assert rows == [(0, 0, 0), (0, 0, 0), (0.5, -math.pi / 2, 0), (0, -math.pi / 2, 0.5)]
-    np.testing.assert_array_equal(r.tool, armlab.model.pose_matrix([0.3, 0, 0.5]))
+    np.testing.assert_array_equal(r.tool, armlab.model.robot.pose_matrix([0.3, 0, 0.5]))
     np.testing.assert_array_equal(r.gains["pd"]["kp"], [300000, 500, 2000, 1500])
     np.testing.assert_array_equal(r.gains["pd"]["kd"], [2000, 20, 1700, 50])
     assert all(link.mass > 0 for link in r.links)

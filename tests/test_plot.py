@@ -29,8 +29,10 @@ from mpl_toolkits.mplot3d import proj3d  # noqa: E402
 from PIL import Image, ImageDraw  # noqa: E402
 
 import armlab  # noqa: E402
-from armlab import design, plot, workspace  # noqa: E402
+from armlab import workspace
 from armlab.errors import ArgumentError  # noqa: E402
+from armlab.model import design
+from armlab.viz import plot  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 Q_PRRR = np.array([0.45, 0.6, -1.1, 0.8])  # d1 (m), theta2, theta3, theta4 (rad)

@@ -11,7 +11,7 @@ import pytest
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 
 import armlab
-from armlab import plot
+from armlab.viz import plot
 
 
 @pytest.fixture(scope="module")

@@ -247,7 +247,7 @@ def test_mass_properties_table_is_robot_links(built):
 
 
 def test_shape_masses_are_the_design_formulas(built):
-    from armlab import design
+    from armlab.model import design
 
     robot, page = built["robot"], built["page"]
     shapes = list(robot.base_shapes) + [s for link in robot.links for s in link.shapes]
@@ -521,7 +521,7 @@ def test_cli_report_command_writes_and_prints_the_path(tmp_path, monkeypatch):
     import typer
     from typer.testing import CliRunner
 
-    from armlab import _cli_report
+    from armlab.cli import report as _cli_report
 
     calls = []
 

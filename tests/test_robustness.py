@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 import armlab
-from armlab.robustness import Perturbation, monte_carlo, summarise
-from armlab.sweep import DaskRunner, Experiment
+from armlab.study.robustness import Perturbation, monte_carlo, summarise
+from armlab.study.sweep import DaskRunner, Experiment
 
 FAST = Experiment(duration=0.3)
 
@@ -95,7 +95,7 @@ def test_montecarlo_command(tmp_path):
     import typer
     from typer.testing import CliRunner
 
-    from armlab._cli_study import register
+    from armlab.cli.study import register
 
     app = typer.Typer()
     register(app)
@@ -144,8 +144,8 @@ def test_montecarlo_command(tmp_path):
 
 def test_friction_is_perturbed_within_its_bounds():
     import armlab
-    from armlab.robustness import Perturbation, monte_carlo
-    from armlab.sweep import Experiment, build_robot
+    from armlab.study.robustness import Perturbation, monte_carlo
+    from armlab.study.sweep import Experiment, build_robot
 
     robot = armlab.load("prrr")
     res = monte_carlo(

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import armlab
-from armlab import scenarios
+from armlab.sim import scenarios
 
 
 def test_cartesian_line_keeps_the_tool_on_the_segment():

@@ -24,7 +24,7 @@ def test_energy_is_conserved_without_control(gravity):
     less than 1e-8 of the energy scale (measured drift is printed on failure)."""
     robot = armlab.load("prrr")
     if not gravity:
-        robot = armlab.model.Robot(**{**_robot_kwargs(robot), "gravity": [0.0, 0.0, 0.0]})
+        robot = armlab.model.robot.Robot(**{**_robot_kwargs(robot), "gravity": [0.0, 0.0, 0.0]})
     zero = armlab.PD(np.zeros(4), np.zeros(4))
     q0 = np.array([0.3, 0.2, -0.6, 0.4])
     qd0 = np.array([0.1, 1.0, -0.8, 2.0])

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 import armlab
-from armlab import design
-from armlab.sweep import (
+from armlab.model import design
+from armlab.study.sweep import (
     DaskRunner,
     Experiment,
     LocalRunner,
@@ -296,7 +296,7 @@ def test_sweep_command(tmp_path, monkeypatch):
     import typer
     from typer.testing import CliRunner
 
-    from armlab._cli_study import register
+    from armlab.cli.study import register
 
     app = typer.Typer()
     register(app)

@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 
 import armlab
-from armlab import sweep
-from armlab.sweep import DaskRunner, Experiment, Objective, trajectory_metrics
-from armlab.tune import tune_gains
+from armlab.study import sweep
+from armlab.study.sweep import DaskRunner, Experiment, Objective, trajectory_metrics
+from armlab.study.tune import tune_gains
 
 FAST = Experiment(duration=0.5)
 
@@ -156,7 +156,7 @@ def test_tune_command(tmp_path, monkeypatch):
     import typer
     from typer.testing import CliRunner
 
-    from armlab._cli_study import register
+    from armlab.cli.study import register
 
     app = typer.Typer()
     register(app)

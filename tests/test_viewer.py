@@ -266,7 +266,7 @@ def test_cli_view(monkeypatch):
     import typer
     from typer.testing import CliRunner
 
-    from armlab import _cli_view
+    from armlab.cli import view as _cli_view
 
     calls = []
 
@@ -310,7 +310,7 @@ def test_cli_view_serves_until_interrupted(tmp_path):
     _viewer_module()
     script = (
         "import typer\n"
-        "from armlab import _cli_view\n"
+        "from armlab.cli import view as _cli_view\n"
         "app = typer.Typer()\n"
         "_cli_view.register(app)\n"
         "app.command(name='other')(lambda: None)\n"
@@ -391,7 +391,8 @@ def _arm_mask(robot, q, camera, shape) -> np.ndarray:
     browser's camera: OpenCV convention (x right, y down, z forward), vertical field of view."""
     from PIL import Image, ImageDraw
 
-    from armlab import plot, viewer
+    from armlab import viewer
+    from armlab.viz import plot
 
     h, w = shape
     cam = viewer._matrix(camera.wxyz, camera.position)

@@ -11,9 +11,21 @@ on first use.
 
 from __future__ import annotations
 
-from . import kinematics
-from ._core import __version__ as _core_version
-from .control import (
+from armlab import kinematics
+from armlab._core import __version__ as _core_version
+from armlab._version import __version__
+from armlab.errors import (
+    ArgumentError,
+    ArmlabError,
+    LimitError,
+    ModelError,
+    NumericalError,
+    ParseError,
+    ShapeError,
+)
+from armlab.io import bundled_models, load, save
+from armlab.model import DHRow, Joint, Link, Robot
+from armlab.sim.control import (
     PD,
     PID,
     ComputedTorque,
@@ -23,21 +35,19 @@ from .control import (
     damping_ratios,
     design_pd_gains,
 )
-from .errors import (
-    ArgumentError,
-    ArmlabError,
-    LimitError,
-    ModelError,
-    NumericalError,
-    ParseError,
-    ShapeError,
+from armlab.sim.metrics import step_metrics, tracking_rms
+from armlab.sim.simulate import Trajectory, simulate, simulate_batch
+from armlab.sim.trajectory import (
+    Chirp,
+    Constant,
+    Quintic,
+    Ramp,
+    Samples,
+    Sine,
+    Spline,
+    Step,
+    Trapezoid,
 )
-from .metrics import step_metrics, tracking_rms
-from .model import DHRow, Joint, Link, Robot, bundled_models, load
-from .simulate import Trajectory, simulate, simulate_batch
-from .trajectory import Chirp, Constant, Quintic, Ramp, Samples, Sine, Spline, Step, Trapezoid
-
-__version__ = "0.1.0"
 
 __all__ = [
     "PD",
@@ -73,6 +83,7 @@ __all__ = [
     "design_pd_gains",
     "kinematics",
     "load",
+    "save",
     "simulate",
     "simulate_batch",
     "step_metrics",

@@ -6,7 +6,7 @@ from typing import Any
 
 import numpy as np
 
-from .errors import ShapeError
+from armlab.errors import ShapeError
 
 _F64 = np.dtype(np.float64)
 

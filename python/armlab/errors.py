@@ -13,6 +13,9 @@ caller would expect, so ``except ValueError`` keeps working:
 
 from __future__ import annotations
 
+import difflib
+from collections.abc import Iterable
+
 __all__ = [
     "ArmlabError",
     "ShapeError",
@@ -21,6 +24,7 @@ __all__ = [
     "LimitError",
     "NumericalError",
     "ArgumentError",
+    "did_you_mean",
 ]
 
 
@@ -50,3 +54,9 @@ class NumericalError(ArmlabError, ArithmeticError):
 
 class ArgumentError(ArmlabError, ValueError):
     """An argument is outside its domain: an unknown option name, a non-positive step, ..."""
+
+
+def did_you_mean(word: str, options: Iterable[str]) -> str:
+    """`` (did you mean 'x'?)`` naming the option closest to ``word``, or ``""``: for error messages."""
+    close = difflib.get_close_matches(word, list(options), n=1, cutoff=0.6)
+    return f" (did you mean {close[0]!r}?)" if close else ""

@@ -36,8 +36,8 @@ from typing import Any
 
 import numpy as np
 
-from . import _arrays
-from .errors import ArgumentError, ShapeError
+from armlab import _arrays
+from armlab.errors import ArgumentError, ShapeError
 
 __all__ = [
     "IkCandidate",
@@ -316,7 +316,7 @@ def solve(
             f"{sorted(numeric)}: options of the numeric solver; this arm has a closed form (use "
             "robot.ik_numeric for the numeric solver)"
         )
-    from . import _core
+    from armlab import _core
 
     if t.ndim == 2:
         d = _core.ik_analytic(robot._core, t, tp, tr, list(robot.joint_names))
@@ -368,7 +368,7 @@ def solve_position(
             "robot.ik_numeric(T, task='position')"
         )
     tp, _ = _tols(tol, None)
-    from . import _core
+    from armlab import _core
 
     d = _core.ik_analytic_position(
         robot._core, [float(v) for v in p], fix, value, tp, list(robot.joint_names)
@@ -424,7 +424,7 @@ def solve_numeric(
     if seed < 0:
         raise ArgumentError(f"seed: expected an integer >= 0, got {seed}")
     lam_v = None if lam is None else float(lam)
-    from . import _core
+    from armlab import _core
 
     n = robot.n
     if t.ndim == 2:

@@ -11,8 +11,8 @@ from typing import Any
 
 import numpy as np
 
-from . import _arrays
-from .errors import ArgumentError
+from armlab import _arrays
+from armlab.errors import ArgumentError
 
 __all__ = [
     "manipulability",

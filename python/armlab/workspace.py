@@ -34,9 +34,9 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from . import _arrays
-from . import kinematics as _kin
-from .errors import ArgumentError
+from armlab import _arrays
+from armlab import kinematics as _kin
+from armlab.errors import ArgumentError
 
 __all__ = [
     "PLANES",

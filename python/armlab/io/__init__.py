@@ -1,5 +1,7 @@
-"""File formats beyond armlab's own TOML: URDF export and import (:mod:`armlab.io.urdf`) and MuJoCo
-MJCF export (:mod:`armlab.io.mjcf`). Both read the model description only (joints, links, shapes).
+"""Robots in and out of files: :func:`load` (bundled names, armlab's TOML model files, URDF) and
+:func:`save`; the formats themselves in :mod:`armlab.io.toml`, :mod:`armlab.io.urdf` (export and
+import) and :mod:`armlab.io.mjcf` (MuJoCo MJCF export). They read the model description only (joints,
+links, shapes).
 
 >>> import armlab
 >>> from armlab.io import to_urdf, load_urdf, to_mjcf
@@ -8,7 +10,18 @@ MJCF export (:mod:`armlab.io.mjcf`). Both read the model description only (joint
 ('d1', 'theta2', 'theta3', 'theta4')
 """
 
-from .mjcf import to_mjcf, write_mjcf
-from .urdf import load_urdf, to_urdf, write_urdf
+from armlab.io.load import MODELS_DIR, bundled_models, load, save
+from armlab.io.mjcf import to_mjcf, write_mjcf
+from armlab.io.urdf import load_urdf, to_urdf, write_urdf
 
-__all__ = ["load_urdf", "to_mjcf", "to_urdf", "write_mjcf", "write_urdf"]
+__all__ = [
+    "MODELS_DIR",
+    "bundled_models",
+    "load",
+    "load_urdf",
+    "save",
+    "to_mjcf",
+    "to_urdf",
+    "write_mjcf",
+    "write_urdf",
+]

@@ -29,7 +29,7 @@ joint frame is moved onto it by MuJoCo).
   smooth law (``frictionloss`` is a constraint) and are not exported.
 - Geometry: cylinders, boxes and spheres are MuJoCo primitives (``size`` = radius and half length,
   half sizes, radius); tubes and hollow boxes are ``<mesh>`` assets with the vertices and faces of
-  :func:`armlab.design.shape_mesh` inline, in the shape's own frame. Every geom has
+  :func:`armlab.model.design.shape_mesh` inline, in the shape's own frame. Every geom has
   ``contype="0" conaffinity="0"``: nothing collides. ``<compiler inertiafromgeom="false">``: the
   masses come from the inertials only, so ``body_mass`` equals the link masses.
 - ``actuators``: ``"none"``; ``"motor"`` (``gear 1``, ``ctrlrange`` +-effort limit when finite); or
@@ -49,10 +49,10 @@ from typing import Any
 
 import numpy as np
 
-from .. import design as _design
-from ..errors import ArgumentError
-from ..model import Robot
-from .urdf import PRIMITIVES, fmt, fmts, joint_frame_chain, local_mesh
+from armlab.errors import ArgumentError
+from armlab.io.urdf import PRIMITIVES, fmt, fmts, joint_frame_chain, local_mesh
+from armlab.model import design as _design
+from armlab.model.robot import Robot
 
 __all__ = ["to_mjcf", "write_mjcf", "quaternion", "INTEGRATORS", "ACTUATORS"]
 

@@ -37,7 +37,7 @@ and ROS) cannot read ``inf``, so an infinite limit, velocity or effort is writte
 Geometry: each shape becomes a ``<visual>`` and an identical ``<collision>``. Cylinders, boxes and
 spheres are URDF primitives (same conventions: centred, cylinder along z). Tubes and hollow boxes
 have no URDF primitive: with ``mesh_dir`` they are written there as binary STL files of
-:func:`armlab.design.shape_mesh` (in the shape's own frame; the visual's ``<origin>`` places it); without
+:func:`armlab.model.design.shape_mesh` (in the shape's own frame; the visual's ``<origin>`` places it); without
 ``mesh_dir`` :func:`to_urdf` approximates them by their outer cylinder / box, and says so in the
 visual's ``name``. :func:`write_urdf` always writes meshes, into ``<stem>_meshes/`` next to the file,
 referenced by relative paths.
@@ -91,9 +91,9 @@ from typing import Any
 
 import numpy as np
 
-from .. import design as _design
-from ..errors import ArmlabError, ModelError, ParseError
-from ..model import Joint, Link, Robot, _align_z, _check_inertial, pose_matrix
+from armlab.errors import ArmlabError, ModelError, ParseError
+from armlab.model import design as _design
+from armlab.model.robot import Joint, Link, Robot, align_z, check_inertial, pose_matrix
 
 __all__ = ["to_urdf", "write_urdf", "load_urdf", "ChainBody", "joint_frame_chain", "link_names"]
 
@@ -818,7 +818,7 @@ def load_urdf(source: str | Path) -> Robot:
             xyz, rpy = xyz_rpy(placement)
         axis = j.axis
         align = np.eye(4)
-        align[:3, :3] = _align_z(axis / float(np.linalg.norm(axis)))
+        align[:3, :3] = align_z(axis / float(np.linalg.norm(axis)))
         armlab_joints.append(
             Joint(
                 j.name,
@@ -864,7 +864,7 @@ def load_urdf(source: str | Path) -> Robot:
                 w if len(parts) == 1 else f"{w} (merged with {[s for _, s in body_parts[k][1:]]})"
             )
             try:
-                _check_inertial(props.mass, np.asarray(props.com), np.asarray(props.inertia), where)
+                check_inertial(props.mass, np.asarray(props.com), np.asarray(props.inertia), where)
             except ModelError as e:
                 raise ModelError(f"{src.name}: {e}") from None
             out_links.append(

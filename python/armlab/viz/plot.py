@@ -49,10 +49,10 @@ from mpl_toolkits.mplot3d import (
 )
 from mpl_toolkits.mplot3d.art3d import Line3DCollection, Poly3DCollection
 
-from . import _arrays
-from . import design as _design
-from . import workspace as _ws
-from .errors import ArgumentError
+from armlab import _arrays
+from armlab import workspace as _ws
+from armlab.errors import ArgumentError
+from armlab.model import design as _design
 
 __all__ = [
     "PALETTE",
@@ -256,7 +256,7 @@ def robot_mesh(
     """The triangles of the robot's geometry at ``q``.
 
     Every shape of link i (``robot.links[i - 1].shapes``, posed in link frame i) is meshed with
-    :func:`armlab.design.shape_mesh` and placed by ``robot.fk_all(q)[i]``; the base shapes
+    :func:`armlab.model.design.shape_mesh` and placed by ``robot.fk_all(q)[i]``; the base shapes
     (``robot.base_shapes``) are in frame 0. Links without shapes (and the base, if it has none) are
     drawn as sticks: cylinders through the frame origins and the DH elbows, a drum on each revolute
     axis and a carriage on each prismatic one, and a pedestal from the floor up to frame 0 when

@@ -17,7 +17,7 @@ Each point is one experiment (:class:`Experiment`): by default the step experime
 - start ``q0``: the model's ``home`` pose, else the middle of each joint's limits (0 where unlimited),
 - goal: ``q0 + s_i`` with ``|s_i| = step_fraction * (max_i - min_i)`` (10 % of each joint's range;
   2 pi rad or 1 m for an unlimited joint), toward the farther limit, clipped to the limits; the goal
-  is a :class:`~armlab.trajectory.Step` at ``t_step = 0`` (or a :class:`~armlab.trajectory.Quintic`
+  is a :class:`~armlab.sim.trajectory.Step` at ``t_step = 0`` (or a :class:`~armlab.sim.trajectory.Quintic`
   move over ``move_time`` s with ``reference="quintic"``);
 - the model's PD gains (``[controller.pd]``; gains designed for 10 rad/s, critically damped, by
   :func:`armlab.design_pd_gains` when the model has none), the model's effort limits, hard stops
@@ -36,7 +36,7 @@ Parameters (``--vary NAME=...``; SI units; K counts from 1 as in the model file)
 ``tool_x|y|z``       the tool point's offset T_n_P in frame n (m)
 ``payload_mass``     a point mass at the tool point P (kg, >= 0; 0 is no payload)
 ``material[_K]``     the material of every inertial shape of the moving links (of link K): a name of
-                     :data:`armlab.design.MATERIALS` (or of the model's ``[materials]``)
+                     :data:`armlab.model.design.MATERIALS` (or of the model's ``[materials]``)
 ``density[_K]``      the density of those shapes (kg/m^3)
 ``mass_scale[_K]``   scales the mass and the inertia of every link (of link K), CoM unchanged
 ``com_x|y|z_K``      shifts link K's centre of mass along its link axes (m), inertia about it unchanged
@@ -105,13 +105,14 @@ from typing import Any
 
 import numpy as np
 
-from . import design as _design
-from .control import PD, PID, ComputedTorque, Controller, PDGravity, design_pd_gains
-from .errors import ArgumentError, ArmlabError, ModelError, NumericalError
-from .metrics import step_metrics
-from .model import Link, Robot, load
-from .simulate import simulate_batch
-from .trajectory import Quintic, Step
+from armlab.errors import ArgumentError, ArmlabError, ModelError, NumericalError
+from armlab.io.load import load
+from armlab.model import design as _design
+from armlab.model.robot import Link, Robot
+from armlab.sim.control import PD, PID, ComputedTorque, Controller, PDGravity, design_pd_gains
+from armlab.sim.metrics import step_metrics
+from armlab.sim.simulate import simulate_batch
+from armlab.sim.trajectory import Quintic, Step
 
 __all__ = [
     "CONTROLLERS",
@@ -283,7 +284,7 @@ class Experiment:
     ``pid``, ``computed_torque``). ``gains``: the baseline gains ``{"kp": (n,), "kd": (n,),
     "ki": (n,)}`` in SI (default: the model's ``[controller.pd]``; for ``pid`` ``ki = kp * 1 s^-1``
     unless given; for ``computed_torque`` ``kp = 400 s^-2``, ``kd = 40 s^-1``, i.e. 20 rad/s
-    critically damped). ``derivative``: see :data:`armlab.control.DERIVATIVES` (default: the
+    critically damped). ``derivative``: see :data:`armlab.sim.control.DERIVATIVES` (default: the
     controller's). ``reference``: ``"step"`` or ``"quintic"``. ``q0``, ``goal``: (n,) SI, or None for
     the default step of ``step_fraction`` of each joint's range. ``t_step`` (s): when the step (or the
     quintic move, lasting ``move_time`` s) starts. ``duration``, ``dt`` (s), ``integrator``,
@@ -882,12 +883,12 @@ def _digest(obj: Any) -> str:
 def _cached_robot(d: Mapping[str, Any], label: str | None = None) -> Robot:
     """The robot of a model dict, parsed once per process (the workers of a cluster keep theirs);
     ``label`` names it in error messages."""
-    from . import _toml
+    from armlab.io import toml as _toml
 
     key = _digest(d)
     robot = _ROBOT_CACHE.get(key)
     if robot is None:
-        robot = _toml.parse(copy.deepcopy(dict(d)), label or f"<{d['name']}>", Robot)
+        robot = _toml.parse(copy.deepcopy(dict(d)), label or f"<{d['name']}>")
         if len(_ROBOT_CACHE) > 64:
             _ROBOT_CACHE.clear()
         _ROBOT_CACHE[key] = robot

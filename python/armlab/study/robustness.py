@@ -25,7 +25,7 @@ for samples 0, 1, ...):
   N m s/rad) and a smooth Coulomb level in ``[coulomb[0], coulomb[1]]`` (N or N m) per joint, set
   as the model file's ``viscous`` and ``coulomb`` keys (they replace the model's own values).
 
-The experiment, the controller and the effort limits are those of :class:`~armlab.sweep.Experiment`;
+The experiment, the controller and the effort limits are those of :class:`~armlab.study.sweep.Experiment`;
 every sample runs through the same chunked execution as a sweep (:mod:`armlab.sweep`), so ``dask=``
 spreads it over a cluster with the same results.
 """
@@ -40,10 +40,11 @@ from typing import Any
 
 import numpy as np
 
-from .control import PD, PID, ComputedTorque, Controller, PDGravity
-from .errors import ArgumentError
-from .model import Robot, load
-from .sweep import (
+from armlab.errors import ArgumentError
+from armlab.io.load import load
+from armlab.model.robot import Robot
+from armlab.sim.control import PD, PID, ComputedTorque, Controller, PDGravity
+from armlab.study.sweep import (
     AGGREGATES,
     Experiment,
     Objective,
@@ -242,7 +243,7 @@ def monte_carlo(
     +-10 %; see the module docstring) of ``controller`` (a PD, PDGravity, PID or ComputedTorque
     object, gains ``{"kp": ..., "kd": ...}``, or None for the experiment's default gains) and
     summarises the spread of the metrics. ``runner``/``dask``/``chunk_size``/``progress`` as in
-    :func:`armlab.sweep.run_sweep`. The same ``seed`` gives the same samples and results."""
+    :func:`armlab.study.sweep.run_sweep`. The same ``seed`` gives the same samples and results."""
     import time
 
     t0 = time.perf_counter()

@@ -17,7 +17,7 @@ __all__ = ["view", "register"]
 
 
 def _robot_help() -> str:
-    from armlab.model import bundled_models
+    from armlab.io.load import bundled_models
 
     return f"A bundled model name ({', '.join(bundled_models())}) or a .toml/.urdf path."
 

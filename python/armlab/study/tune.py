@@ -1,7 +1,7 @@
 """Gain tuning by a real optimiser over batches of simulated step experiments.
 
 :func:`tune_gains` searches the gains of a joint-space controller (PD by default) that minimise an
-:class:`~armlab.sweep.Objective` of the step experiment (:class:`~armlab.sweep.Experiment`) with
+:class:`~armlab.study.sweep.Objective` of the step experiment (:class:`~armlab.study.sweep.Experiment`) with
 differential evolution (``scipy.optimize.differential_evolution``, the default) or CMA-ES (the
 ``cma`` package). Every generation's candidates are simulated as one batch: one
 :func:`armlab.simulate_batch` call on all cores here, or chunks of it as tasks on a Dask cluster.
@@ -15,7 +15,7 @@ differential evolution (``scipy.optimize.differential_evolution``, the default) 
 True
 
 The objective (default ``settling + overshoot + steady_state + saturation``, each averaged over the
-joints that move; see :class:`~armlab.sweep.Objective` for the exact terms) is
+joints that move; see :class:`~armlab.study.sweep.Objective` for the exact terms) is
 
 ``J = mean_i min(t_s,i, W) / W + mean_i OS_i / 100 + mean_i |e_ss,i| / |S_i| + mean_i sat_i``
 
@@ -26,7 +26,7 @@ clamps efforts to the model's effort limits; this term keeps the tuned controlle
 than riding them). A diverging run scores 1000.
 
 Search space: each gain as ``g = g0 * 10^x`` with ``g0`` the baseline gain (the model's, see
-:class:`~armlab.sweep.Experiment`) and ``x`` in ``[log10(low), log10(high)]`` (default a factor of 10
+:class:`~armlab.study.sweep.Experiment`) and ``x`` in ``[log10(low), log10(high)]`` (default a factor of 10
 either way), so the optimiser works on orders of magnitude; the baseline (``x = 0``) is always among
 the first generation, so the result is never worse than the model's gains on this objective.
 
@@ -47,11 +47,12 @@ from typing import Any
 
 import numpy as np
 
-from .errors import ArgumentError
-from .metrics import StepMetrics, step_metrics
-from .model import Robot, load
-from .simulate import Trajectory, simulate
-from .sweep import (
+from armlab.errors import ArgumentError
+from armlab.io.load import load
+from armlab.model.robot import Robot
+from armlab.sim.metrics import StepMetrics, step_metrics
+from armlab.sim.simulate import Trajectory, simulate
+from armlab.study.sweep import (
     Experiment,
     Objective,
     _controller,
@@ -73,7 +74,7 @@ class TuneResult:
     ``gains`` / ``initial_gains``: ``{"kp": (n,), "kd": (n,)[, "ki": (n,)]}`` in SI, tuned and
     baseline; ``value`` / ``initial_value``: the objective J of each; ``terms`` /
     ``initial_terms``: J's weighted terms before weighting (``{term: value}``); ``metrics`` /
-    ``initial_metrics``: :class:`~armlab.metrics.StepMetrics` of each step response; ``history``:
+    ``initial_metrics``: :class:`~armlab.sim.metrics.StepMetrics` of each step response; ``history``:
     one dict per generation (``generation``, ``evaluations`` so far, ``best`` so far, ``median`` of
     the generation); ``evaluations``: rollouts run; ``generations``; ``elapsed`` (s, wall time of the
     search); ``method``, ``seed``, ``runner`` ("local" or "dask"); ``setup``: the resolved experiment."""
@@ -202,7 +203,7 @@ def tune_gains(
     """Tunes the gains of ``controller`` (``"pd"``, ``"pd_gravity"``, ``"pid"`` or
     ``"computed_torque"``) for ``robot`` on the step experiment (``reference="step"``, or
     ``"quintic"``; other settings in ``experiment``, whose controller and reference these two
-    override) by minimising ``objective`` (an :class:`~armlab.sweep.Objective` or its text form;
+    override) by minimising ``objective`` (an :class:`~armlab.study.sweep.Objective` or its text form;
     see the module docstring for the default).
 
     ``method``: ``"de"`` (differential evolution, best1bin, mutation 0.5..1, recombination 0.7,

@@ -14,9 +14,9 @@ from typing import Any
 
 import numpy as np
 
-from . import design as _design
-from .errors import ModelError, ParseError
-from .model import (
+from armlab.errors import ModelError, ParseError, did_you_mean
+from armlab.model import design as _design
+from armlab.model.robot import (
     CONVENTIONS,
     DEFAULT_GRAVITY,
     DRIVE_DEFAULTS,
@@ -24,12 +24,11 @@ from .model import (
     DHRow,
     Joint,
     Link,
-    _align_z,
-    _check_inertial,
-    _dh_row,
-    _did_you_mean,
+    Robot,
+    align_z,
+    check_inertial,
+    dh_row,
     pose_matrix,
-    rpy_of,
 )
 
 if sys.version_info >= (3, 11):
@@ -167,7 +166,7 @@ def _table(ctx: _Ctx, v: Any, where: str) -> Mapping[str, Any]:
 def _check_keys(ctx: _Ctx, table: Mapping[str, Any], allowed: set[str], where: str) -> None:
     for key in table:
         if key not in allowed:
-            hint = _did_you_mean(key, allowed)
+            hint = did_you_mean(key, allowed)
             raise ctx.parse(
                 f"{where}.{key}" if where else key,
                 f"unknown key{hint}; allowed keys: {', '.join(sorted(allowed))}",
@@ -216,7 +215,7 @@ def _joint(ctx: _Ctx, raw: Any, i: int, convention: str) -> Joint:
     name = _str(ctx, t.get("name", f"q{i + 1}"), f"{where}.name")
     jt = _str(ctx, _require(ctx, t, "type", where), f"{where}.type")
     if jt not in JOINT_TYPES:
-        hint = _did_you_mean(jt, JOINT_TYPES)
+        hint = did_you_mean(jt, JOINT_TYPES)
         raise ctx.parse(f"{where}.type", f"expected 'revolute' or 'prismatic', got {jt!r}{hint}")
     if "limits" in t:
         lim = _vec(ctx, t["limits"], 2, f"{where}.{t.key('limits')}", allow_inf=True)
@@ -250,7 +249,7 @@ def _joint(ctx: _Ctx, raw: Any, i: int, convention: str) -> Joint:
         if norm < 1e-12:
             raise ctx.model(f"{where}.axis", "expected a non-zero vector")
         align = np.eye(4)
-        align[:3, :3] = _align_z(axis / norm)
+        align[:3, :3] = align_z(axis / norm)
         return Joint(
             name,
             jt,
@@ -268,7 +267,7 @@ def _joint(ctx: _Ctx, raw: Any, i: int, convention: str) -> Joint:
         )
     vals = {k: _num(ctx, t.get(k, 0.0), f"{where}.{k}") for k in ("a", "alpha", "d", "theta")}
     try:
-        row = _dh_row(
+        row = dh_row(
             DHRow(vals["a"], vals["alpha"], vals["d"], vals["theta"], offset, jt), jt, where
         )
     except ModelError as e:
@@ -292,7 +291,7 @@ def _link(ctx: _Ctx, raw: Any, i: int, materials: Mapping[str, float]) -> Link:
         mass = _num(ctx, t["mass"], f"{where}.mass")
         com = _vec(ctx, _require(ctx, t, "com", where), 3, f"{where}.com")
         inertia = _inertia(ctx, _require(ctx, t, "inertia", where), f"{where}.inertia")
-        _wrap_model(ctx, lambda: _check_inertial(mass, com, inertia, where))
+        _wrap_model(ctx, lambda: check_inertial(mass, com, inertia, where))
         return Link(name, mass, com, inertia, shapes, explicit=True)
     for key in ("com", "inertia"):
         if key in t:
@@ -304,7 +303,7 @@ def _link(ctx: _Ctx, raw: Any, i: int, materials: Mapping[str, float]) -> Link:
             "is inertial",
         )
     props = _wrap_model(ctx, lambda: _design.link_mass_properties(shapes))
-    _wrap_model(ctx, lambda: _check_inertial(props.mass, props.com, props.inertia, where))
+    _wrap_model(ctx, lambda: check_inertial(props.mass, props.com, props.inertia, where))
     return Link(name, props.mass, props.com, props.inertia, shapes, explicit=False)
 
 
@@ -327,8 +326,8 @@ def _inertia(ctx: _Ctx, v: Any, where: str) -> np.ndarray:
     )
 
 
-def parse(data: Mapping[str, Any], path: Path | str, cls: type) -> Any:
-    """A robot of class ``cls`` from the parsed TOML ``data`` of file ``path``."""
+def parse(data: Mapping[str, Any], path: Path | str) -> Robot:
+    """A robot from the parsed TOML ``data`` of file ``path``."""
     ctx = _Ctx(path)
     _check_keys(ctx, data, TOP_KEYS, "")
     fmt = data.get("format", 1)
@@ -337,7 +336,7 @@ def parse(data: Mapping[str, Any], path: Path | str, cls: type) -> Any:
     name = _str(ctx, _require(ctx, data, "name", ""), "name")
     convention = _str(ctx, _require(ctx, data, "convention", ""), "convention")
     if convention not in CONVENTIONS:
-        hint = _did_you_mean(convention, CONVENTIONS)
+        hint = did_you_mean(convention, CONVENTIONS)
         raise ctx.parse(
             "convention", f"expected one of {', '.join(CONVENTIONS)}, got {convention!r}{hint}"
         )
@@ -395,7 +394,7 @@ def parse(data: Mapping[str, Any], path: Path | str, cls: type) -> Any:
             gains[c][k] = vec
     experiments = _experiments(ctx, data.get("experiment", {}), n, poses, lim)
     try:
-        return cls(
+        return Robot(
             name=name,
             convention=convention,
             joints=joints,
@@ -432,7 +431,7 @@ def _experiments(
         start = _require(ctx, t, "start", where)
         if isinstance(start, str):
             if start not in poses:
-                hint = _did_you_mean(start, poses)
+                hint = did_you_mean(start, poses)
                 raise ctx.parse(
                     f"{where}.start", f"no pose named {start!r}{hint}; poses: {sorted(poses)}"
                 )
@@ -460,8 +459,8 @@ def _experiments(
     return out
 
 
-def load_file(path: Path, cls: type) -> Any:
-    """Reads and validates a model file."""
+def load_file(path: Path) -> Robot:
+    """Reads and validates a model file (``armlab.load`` calls this for ``.toml`` paths)."""
     try:
         with open(path, "rb") as f:
             data = tomllib.load(f)
@@ -469,95 +468,25 @@ def load_file(path: Path, cls: type) -> Any:
         raise ParseError(f"{path}: no such file") from None
     except tomllib.TOMLDecodeError as e:
         raise ParseError(f"{path}: not valid TOML: {e}") from None
-    return parse(data, path, cls)
+    return parse(data, path)
 
 
-def loads(text: str, cls: type, path: str = "<string>") -> Any:
-    """Parses a model from TOML text."""
+def loads(text: str, path: str = "<string>") -> Robot:
+    """Parses a model from TOML text; ``path`` names the source in error messages."""
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:
         raise ParseError(f"{path}: not valid TOML: {e}") from None
-    return parse(data, path, cls)
+    return parse(data, path)
 
 
 # ----------------------------------------------------------------------------------------------------
 # writing
 
 
-def _pose_dict(m: np.ndarray) -> dict[str, Any]:
-    xyz = [float(v) for v in m[:3, 3]]
-    rpy = [float(v) for v in rpy_of(m)]
-    if np.array_equal(pose_matrix(xyz, rpy), m):
-        return {"xyz": xyz, "rpy": rpy}
-    return {"matrix": [[float(v) for v in row] for row in m]}
+def dumps(robot: Robot) -> str:
+    """The model file of ``robot`` as TOML text in SI keys: loading it back (:func:`loads`) gives a robot
+    with the same description in every value, each float written exactly (shortest round trip)."""
+    import tomli_w
 
-
-def _floats(a: Any) -> list:
-    return np.asarray(a, dtype=float).tolist()
-
-
-def to_dict(robot: Any) -> dict[str, Any]:
-    """A TOML-ready dict of ``robot`` in SI keys."""
-    out: dict[str, Any] = {"format": 1, "name": robot.name}
-    for k in ("description", "source", "units"):
-        if getattr(robot, k):
-            out[k] = getattr(robot, k)
-    out["convention"] = robot.convention
-    out["gravity"] = _floats(robot.gravity_vector)
-    out["base"] = _pose_dict(robot.base)
-    out["tool"] = _pose_dict(robot.tool)
-    joints = []
-    for j in robot.joints:
-        d: dict[str, Any] = {"name": j.name, "type": j.type}
-        if robot.convention == "general":
-            d["xyz"] = [float(v) for v in j.xyz]
-            d["rpy"] = [float(v) for v in j.rpy]
-            d["axis"] = [float(v) for v in j.axis]
-        else:
-            d.update(a=j.dh.a, alpha=j.dh.alpha, d=j.dh.d, theta=j.dh.theta)
-        d["offset"] = float(j.offset)
-        d["limits"] = _floats(j.limits)
-        if math.isfinite(j.velocity_limit):
-            d["velocity_limit"] = float(j.velocity_limit)
-        if math.isfinite(j.effort_limit):
-            d["effort_limit"] = float(j.effort_limit)
-        for key, default in DRIVE_DEFAULTS.items():
-            if getattr(j, key) != default:
-                d[key] = float(getattr(j, key))
-        joints.append(d)
-    out["joint"] = joints
-    if robot.has_inertia:
-        links = []
-        for link in robot.links:
-            d = {"name": link.name}
-            if link.explicit:
-                d["mass"] = float(link.mass)
-                d["com"] = _floats(link.com)
-                d["inertia"] = _floats(link.inertia)
-            if link.shapes:
-                d["shape"] = [s.to_spec() for s in link.shapes]
-            links.append(d)
-        out["link"] = links
-    if robot.base_shapes:
-        out["base_shape"] = [s.to_spec() for s in robot.base_shapes]
-    if robot.poses:
-        out["poses"] = {k: _floats(v) for k, v in robot.poses.items()}
-    if robot.gains:
-        out["controller"] = {
-            c: {k: _floats(v) for k, v in g.items()} for c, g in robot.gains.items()
-        }
-    if robot.materials:
-        out["materials"] = {k: float(v) for k, v in robot.materials.items()}
-    if robot.experiments:
-        out["experiment"] = {
-            k: {
-                "start": e["start"] if isinstance(e["start"], str) else _floats(e["start"]),
-                "step": _floats(e["step"]),
-                "t_step": float(e["t_step"]),
-                "duration": float(e["duration"]),
-                "dt": float(e["dt"]),
-            }
-            for k, e in robot.experiments.items()
-        }
-    return out
+    return HEADER + tomli_w.dumps(robot.to_dict())

@@ -10,7 +10,7 @@ True
 >>> v.close()
 
 The arm is drawn from its design geometry (each link's shapes, meshed by
-:func:`armlab.design.shape_mesh` and placed by forward kinematics), in the colours of
+:func:`armlab.model.design.shape_mesh` and placed by forward kinematics), in the colours of
 :mod:`armlab.plot`; links without shapes are drawn as sticks, as in the pictures. The controls:
 
 - **Joints**: a slider per joint (prismatic in m, revolute in degrees) and the named poses.
@@ -45,10 +45,10 @@ from typing import Any
 
 import numpy as np
 
-from . import _arrays
-from . import design as _design
-from .errors import ArgumentError, ShapeError
-from .model import rpy_of
+from armlab import _arrays
+from armlab.errors import ArgumentError, ShapeError
+from armlab.model import design as _design
+from armlab.model.robot import rpy_of
 
 __all__ = ["Viewer", "view", "is_loopback", "host_warning", "DEFAULT_HOST", "DEFAULT_PORT"]
 
@@ -212,10 +212,10 @@ class Viewer:
     ) -> None:
         import viser
 
-        from . import plot as _plot
+        from armlab.viz import plot as _plot
 
         if isinstance(robot, (str, os.PathLike)):
-            from .model import load
+            from armlab.io.load import load
 
             robot = load(robot)
         self.robot = robot
@@ -722,9 +722,9 @@ class Viewer:
             self._show_time(float(self._time_slider.value))
 
     def _on_simulate(self, _event: Any) -> None:
-        from .control import PD
-        from .simulate import simulate
-        from .trajectory import Step
+        from armlab.sim.control import PD
+        from armlab.sim.simulate import simulate
+        from armlab.sim.trajectory import Step
 
         robot = self.robot
         goal = robot.pose(self._sim_pose.value)

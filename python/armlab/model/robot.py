@@ -13,7 +13,6 @@ kinematics methods (:meth:`Robot.fk`, :meth:`Robot.jacobian`, ...) take ``q`` of
 
 from __future__ import annotations
 
-import difflib
 import math
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
@@ -22,15 +21,24 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from . import _arrays
-from . import design as _design
-from .errors import LimitError, ModelError, ParseError, ShapeError
+from armlab import _arrays
+from armlab.errors import LimitError, ModelError, ShapeError, did_you_mean
+from armlab.model import design as _design
 
-__all__ = ["DHRow", "Joint", "Link", "Robot", "load", "bundled_models", "pose_matrix", "rpy_of"]
+__all__ = [
+    "DHRow",
+    "Joint",
+    "Link",
+    "Robot",
+    "align_z",
+    "check_inertial",
+    "dh_row",
+    "pose_matrix",
+    "rpy_of",
+]
 
 JOINT_TYPES = ("revolute", "prismatic")
 CONVENTIONS = ("modified", "standard", "general")
-MODELS_DIR = Path(__file__).parent / "models"
 DEFAULT_GRAVITY = (0.0, 0.0, -9.81)
 
 
@@ -78,7 +86,7 @@ def rpy_of(r: np.ndarray) -> np.ndarray:
     return np.array([roll, pitch, yaw])
 
 
-def _align_z(axis: np.ndarray) -> np.ndarray:
+def align_z(axis: np.ndarray) -> np.ndarray:
     """A rotation (3, 3) that maps +z onto the unit vector ``axis`` (Rodrigues' formula)."""
     z = np.array([0.0, 0.0, 1.0])
     c = float(z @ axis)
@@ -207,8 +215,8 @@ class Link:
 
 
 class Robot:
-    """A serial robot arm. Build one with :func:`armlab.load`, :meth:`Robot.from_dh` or
-    :meth:`Robot.from_toml`.
+    """A serial robot arm. Build one with :func:`armlab.load` (a bundled name or a model file) or
+    :meth:`Robot.from_dh`.
 
     Attributes: ``n`` joints; ``joint_names``, ``joint_types``; ``limits`` (n, 2) in SI; ``dh`` (a tuple
     of :class:`DHRow`, or None for a general chain); ``links`` (n :class:`Link`); ``tool`` (4, 4) T_n_P;
@@ -317,7 +325,7 @@ class Robot:
     # ------------------------------------------------------------------ construction
 
     def _build_core(self):
-        from . import _core
+        from armlab import _core
 
         n = self.n
         try:
@@ -379,7 +387,7 @@ class Robot:
         rows: list[DHRow] = []
         for i, r in enumerate(dh):
             jt = joint_types[i] if joint_types is not None else None
-            rows.append(_dh_row(r, jt, f"dh[{i}]"))
+            rows.append(dh_row(r, jt, f"dh[{i}]"))
         n = len(rows)
         lim = (
             np.full((n, 2), [-math.inf, math.inf]) if limits is None else np.asarray(limits, float)
@@ -407,7 +415,7 @@ class Robot:
                 )
             links = []
             for i in range(n):
-                _check_inertial(m[i], c[i], inertia[i], f"link[{i}]")
+                check_inertial(m[i], c[i], inertia[i], f"link[{i}]")
                 links.append(Link(f"link{i + 1}", float(m[i]), c[i].copy(), inertia[i].copy()))
         return cls(
             name=name,
@@ -420,29 +428,15 @@ class Robot:
             **kwargs,
         )
 
-    @classmethod
-    def from_toml(cls, path: str | Path) -> Robot:
-        """Loads a model file (see ``docs/model-format.md``). Raises :class:`ParseError` or
-        :class:`ModelError` naming the file, the key and the problem."""
-        from . import _toml
-
-        return _toml.load_file(Path(path), cls)
-
     def to_dict(self) -> dict[str, Any]:
-        """The model as a TOML-ready dict in SI keys (what :meth:`to_toml` writes)."""
-        from . import _toml
+        """The description as plain data in SI keys: what the model file holds (``armlab.save``
+        writes it as TOML)."""
+        return _description(self)
 
-        return _toml.to_dict(self)
-
-    def to_toml(self, path: str | Path | None = None) -> str:
-        """Writes the model to ``path`` (if given) in SI keys and returns the TOML text. Loading it
-        back gives a robot equal to this one in every value."""
-        import tomli_w
-
-        text = _toml.HEADER + tomli_w.dumps(self.to_dict())
-        if path is not None:
-            Path(path).write_text(text)
-        return text
+    def equals(self, other: Robot, tol: float = 0.0) -> bool:
+        """True when both robots have the same description (:meth:`to_dict`) to within ``tol``
+        (absolute)."""
+        return _same(self.to_dict(), other.to_dict(), tol)
 
     def with_payload(self, mass: float, com: Any = (0.0, 0.0, 0.0), inertia: Any = None) -> Robot:
         """The same robot carrying a rigid payload fixed to the tool: ``mass`` (kg, > 0) with its
@@ -599,7 +593,7 @@ class Robot:
         """The model's named step experiment (``[experiment.NAME]`` in its file), resolved: ``q0`` (n,)
         the start, ``goal`` (n,) = q0 + step, ``t_step`` (s), ``duration`` (s), ``dt`` (s)."""
         if name not in self.experiments:
-            hint = _did_you_mean(name, self.experiments)
+            hint = did_you_mean(name, self.experiments)
             raise ModelError(
                 f"{self.name}: no experiment named {name!r}{hint}; experiments: {sorted(self.experiments)}"
             )
@@ -620,10 +614,6 @@ class Robot:
     def __repr__(self) -> str:
         kinds = "".join("P" if t == "prismatic" else "R" for t in self.joint_types)
         return f"<Robot {self.name!r}: {self.n} joints ({kinds}), {self.convention} DH>"
-
-    def equals(self, other: Robot, tol: float = 0.0) -> bool:
-        """True when both robots have the same description to within ``tol`` (absolute)."""
-        return _same(self.to_dict(), other.to_dict(), tol)
 
     # ------------------------------------------------------------------ kinematics
 
@@ -674,7 +664,7 @@ class Robot:
         """Yoshikawa's manipulability: the product of the singular values of the Jacobian rows chosen by
         ``axes`` ("all", "trans" or "rot"); equals ``sqrt(det(J J^T))`` when the rows are at most n and
         ``sqrt(det(J^T J))`` otherwise. A float, or (N,) for a batch."""
-        from . import kinematics
+        from armlab import kinematics
 
         return kinematics.manipulability(self, q, axes)
 
@@ -728,7 +718,7 @@ class Robot:
     def pose(self, name: str) -> np.ndarray:
         """A named configuration (n,) in SI, e.g. ``robot.pose("home")``."""
         if name not in self.poses:
-            hint = _did_you_mean(name, self.poses)
+            hint = did_you_mean(name, self.poses)
             raise KeyError(f"no pose named {name!r}{hint}; poses: {sorted(self.poses)}")
         return self.poses[name].copy()
 
@@ -870,7 +860,7 @@ class Robot:
         """The core's closed-form family of this arm, computed once: ``(params or None, why not)``."""
         cached = self.__dict__.get("_ik_family")
         if cached is None:
-            from . import _core
+            from armlab import _core
 
             cached = _core.ik_family(self._core)
             self.__dict__["_ik_family"] = cached
@@ -880,7 +870,7 @@ class Robot:
     def ik_family(self) -> dict[str, Any] | None:
         """The closed-form IK family of this arm (a dict with ``family="prrr"`` and its canonical
         parameters in m and rad), or None when only numeric IK applies."""
-        from . import ik
+        from armlab import ik
 
         return ik.family(self)
 
@@ -908,7 +898,7 @@ class Robot:
         >>> robot.ik(robot.fk([0.3, 0.5, -0.7, 0.2])).success
         True
         """
-        from . import ik
+        from armlab import ik
 
         return ik.solve(
             self, T_target, tol=tol, tol_orientation=tol_orientation, solutions=solutions, **numeric
@@ -925,7 +915,7 @@ class Robot:
         (100), ``max_iter`` (100), ``tol`` (1e-9 m), ``tol_orientation`` (rad), ``damping`` ("chan",
         "sugihara", "wampler"), ``lam``, ``all_solutions``, ``joint_limits`` (True). See
         :func:`armlab.ik.solve_numeric`."""
-        from . import ik
+        from armlab import ik
 
         return ik.solve_numeric(self, T_target, task, q0, seed, **options)
 
@@ -941,53 +931,16 @@ class Robot:
         """Closed-form IK of a tool-point position (3,) m with one more scalar fixed (exactly one of
         ``theta4`` (rad), ``theta3`` (rad) or ``tilt`` (rad, the roll axis from straight down)): up to
         four solutions within the limits. PRRR-family arms only. See :func:`armlab.ik.solve_position`."""
-        from . import ik
+        from armlab import ik
 
         return ik.solve_position(self, position, theta4=theta4, theta3=theta3, tilt=tilt, tol=tol)
-
-
-# ----------------------------------------------------------------------------------------------------
-# loading
-
-
-def bundled_models() -> list[str]:
-    """Names of the models shipped with armlab (``armlab.load(name)`` loads one)."""
-    return sorted(p.stem for p in MODELS_DIR.glob("*.toml"))
-
-
-def load(name_or_path: str | Path) -> Robot:
-    """A robot: a bundled model by name (``"prrr"``, see :func:`bundled_models`), a ``.toml`` model
-    file, or a serial-chain ``.urdf``."""
-    p = Path(name_or_path)
-    if p.suffix.lower() == ".urdf":
-        from .io import urdf
-
-        return urdf.load_urdf(p)
-    if p.suffix == "" and not p.exists():
-        candidate = MODELS_DIR / f"{name_or_path}.toml"
-        if not candidate.exists():
-            names = bundled_models()
-            hint = _did_you_mean(str(name_or_path), names)
-            raise ParseError(
-                f"no bundled model named {str(name_or_path)!r}{hint}; bundled models: {names} "
-                "(or pass a path to a .toml or .urdf file)"
-            )
-        p = candidate
-    if not p.exists():
-        raise ParseError(f"{p}: no such file")
-    return Robot.from_toml(p)
 
 
 # ----------------------------------------------------------------------------------------------------
 # helpers
 
 
-def _did_you_mean(word: str, options: Iterable[str]) -> str:
-    close = difflib.get_close_matches(word, list(options), n=1, cutoff=0.6)
-    return f" (did you mean {close[0]!r}?)" if close else ""
-
-
-def _dh_row(r: Any, joint_type: str | None, where: str) -> DHRow:
+def dh_row(r: Any, joint_type: str | None, where: str) -> DHRow:
     if isinstance(r, DHRow):
         row = r
     elif isinstance(r, Mapping):
@@ -1024,7 +977,7 @@ def _dh_row(r: Any, joint_type: str | None, where: str) -> DHRow:
     return row
 
 
-def _check_inertial(mass: float, com: np.ndarray, inertia: np.ndarray, where: str) -> None:
+def check_inertial(mass: float, com: np.ndarray, inertia: np.ndarray, where: str) -> None:
     """Raises ModelError unless the body is physical (mass > 0, inertia SPD, triangle inequality)."""
     if not math.isfinite(mass) or mass <= 0:
         raise ModelError(f"{where}.mass: expected a mass > 0 kg, got {mass}")
@@ -1048,7 +1001,87 @@ def _check_inertial(mass: float, com: np.ndarray, inertia: np.ndarray, where: st
         )
 
 
+def _pose_dict(m: np.ndarray) -> dict[str, Any]:
+    xyz = [float(v) for v in m[:3, 3]]
+    rpy = [float(v) for v in rpy_of(m)]
+    if np.array_equal(pose_matrix(xyz, rpy), m):
+        return {"xyz": xyz, "rpy": rpy}
+    return {"matrix": [[float(v) for v in row] for row in m]}
+
+
+def _floats(a: Any) -> list:
+    return np.asarray(a, dtype=float).tolist()
+
+
+def _description(robot: Robot) -> dict[str, Any]:
+    """A TOML-ready dict of ``robot`` in SI keys."""
+    out: dict[str, Any] = {"format": 1, "name": robot.name}
+    for k in ("description", "source", "units"):
+        if getattr(robot, k):
+            out[k] = getattr(robot, k)
+    out["convention"] = robot.convention
+    out["gravity"] = _floats(robot.gravity_vector)
+    out["base"] = _pose_dict(robot.base)
+    out["tool"] = _pose_dict(robot.tool)
+    joints = []
+    for j in robot.joints:
+        d: dict[str, Any] = {"name": j.name, "type": j.type}
+        if robot.convention == "general":
+            d["xyz"] = [float(v) for v in j.xyz]
+            d["rpy"] = [float(v) for v in j.rpy]
+            d["axis"] = [float(v) for v in j.axis]
+        else:
+            d.update(a=j.dh.a, alpha=j.dh.alpha, d=j.dh.d, theta=j.dh.theta)
+        d["offset"] = float(j.offset)
+        d["limits"] = _floats(j.limits)
+        if math.isfinite(j.velocity_limit):
+            d["velocity_limit"] = float(j.velocity_limit)
+        if math.isfinite(j.effort_limit):
+            d["effort_limit"] = float(j.effort_limit)
+        for key, default in DRIVE_DEFAULTS.items():
+            if getattr(j, key) != default:
+                d[key] = float(getattr(j, key))
+        joints.append(d)
+    out["joint"] = joints
+    if robot.has_inertia:
+        links = []
+        for link in robot.links:
+            d = {"name": link.name}
+            if link.explicit:
+                d["mass"] = float(link.mass)
+                d["com"] = _floats(link.com)
+                d["inertia"] = _floats(link.inertia)
+            if link.shapes:
+                d["shape"] = [s.to_spec() for s in link.shapes]
+            links.append(d)
+        out["link"] = links
+    if robot.base_shapes:
+        out["base_shape"] = [s.to_spec() for s in robot.base_shapes]
+    if robot.poses:
+        out["poses"] = {k: _floats(v) for k, v in robot.poses.items()}
+    if robot.gains:
+        out["controller"] = {
+            c: {k: _floats(v) for k, v in g.items()} for c, g in robot.gains.items()
+        }
+    if robot.materials:
+        out["materials"] = {k: float(v) for k, v in robot.materials.items()}
+    if robot.experiments:
+        out["experiment"] = {
+            k: {
+                "start": e["start"] if isinstance(e["start"], str) else _floats(e["start"]),
+                "step": _floats(e["step"]),
+                "t_step": float(e["t_step"]),
+                "duration": float(e["duration"]),
+                "dt": float(e["dt"]),
+            }
+            for k, e in robot.experiments.items()
+        }
+    return out
+
+
 def _same(a: Any, b: Any, tol: float) -> bool:
+    """True when two descriptions of :func:`to_dict` agree: the same keys and strings, numbers within
+    ``tol`` (absolute)."""
     if isinstance(a, Mapping) and isinstance(b, Mapping):
         return a.keys() == b.keys() and all(_same(a[k], b[k], tol) for k in a)
     if isinstance(a, (list, tuple)) and isinstance(b, (list, tuple)):
@@ -1059,6 +1092,3 @@ def _same(a: Any, b: Any, tol: float) -> bool:
         except (TypeError, ValueError):
             return False
     return a == b
-
-
-from . import _toml  # noqa: E402  (the TOML reader needs the classes above)

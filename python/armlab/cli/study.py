@@ -133,7 +133,7 @@ class _Progress:
 
 
 def _runner(dask: str | None, retries: int) -> Any:
-    from armlab.sweep import make_runner
+    from armlab.study.sweep import make_runner
 
     try:
         return make_runner(dask, retries=retries)
@@ -170,7 +170,7 @@ _Objective = Annotated[
 
 
 def _experiment(**kw: Any) -> Any:
-    from armlab.sweep import Experiment
+    from armlab.study.sweep import Experiment
 
     return Experiment(**{k: v for k, v in kw.items() if v is not None})
 
@@ -215,7 +215,7 @@ def tune(
     or CMA-ES), each generation simulated as one batch; prints the gains and metrics before and
     after, and plots the step responses side by side."""
     import armlab
-    from armlab.tune import tune_gains
+    from armlab.study.tune import tune_gains
 
     r = _load(robot)
     lo, hi = _range(search_range, "--range")
@@ -259,7 +259,7 @@ def tune(
 
 
 def _print_tune(res: Any, picture: Path | None, save_gains: Path | None) -> None:
-    from armlab.metrics import StepMetrics
+    from armlab.sim.metrics import StepMetrics
 
     r = res.robot
     console.rule(f"[bold]armlab tune: {r.name}, {res.controller_kind}, {res.method}")
@@ -353,7 +353,7 @@ def sweep(
     per point; writes the table (CSV or Parquet) and heat maps of settling time, peak effort, time
     at the effort limit and workspace volume."""
     import armlab
-    from armlab.sweep import Objective, run_sweep
+    from armlab.study.sweep import Objective, run_sweep
 
     r = _load(robot)
     if not vary:
@@ -525,7 +525,7 @@ def montecarlo(
     within stated bounds and report the spread of the step-response metrics. The model file's joint
     friction is used as it is unless --viscous/--coulomb ranges are given."""
     import armlab
-    from armlab.robustness import Perturbation, monte_carlo
+    from armlab.study.robustness import Perturbation, monte_carlo
 
     r = _load(robot)
     g: dict[str, list[float]] = {}

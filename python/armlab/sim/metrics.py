@@ -1,4 +1,4 @@
-"""Step-response and tracking metrics of a simulated :class:`~armlab.simulate.Trajectory`.
+"""Step-response and tracking metrics of a simulated :class:`~armlab.sim.simulate.Trajectory`.
 
 Definitions (per joint, for a step of size ``S = r_final - q(t_s)`` applied at ``t_s``):
 

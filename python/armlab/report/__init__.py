@@ -49,7 +49,7 @@ from typing import Any
 
 import numpy as np
 
-from .errors import ArgumentError
+from armlab.errors import ArgumentError
 
 __all__ = [
     "SECTIONS",
@@ -77,7 +77,7 @@ SECTIONS: tuple[tuple[str, str], ...] = (
 )
 
 #: The errata of the design report (Markdown), converted into the errata section when present.
-ERRATA_PATH = Path(__file__).resolve().parents[2] / "docs" / "report-errata.md"
+ERRATA_PATH = Path(__file__).resolve().parents[3] / "docs" / "report-errata.md"
 
 #: The configuration of the numeric examples (as in the errata): d1 (m), theta2..4 (rad).
 EXAMPLE_Q = (0.2, 0.5, -0.8, 1.2)
@@ -728,7 +728,7 @@ class _Pinocchio:
     def __init__(self, robot: Any) -> None:
         import pinocchio as pin
 
-        from .io.urdf import to_urdf
+        from armlab.io.urdf import to_urdf
 
         self.pin = pin
         self.version = str(getattr(pin, "__version__", "?"))
@@ -782,7 +782,7 @@ class _Mujoco:
     def __init__(self, robot: Any) -> None:
         import mujoco
 
-        from .io.mjcf import to_mjcf
+        from armlab.io.mjcf import to_mjcf
 
         self.mj = mujoco
         self.version = str(getattr(mujoco, "__version__", "?"))
@@ -938,9 +938,9 @@ class _Symbolic:
 def _derive(robot: Any) -> _Symbolic:
     import sympy as sp
 
-    from .symbolic import SymbolicChain
-    from .symbolic import report as rep
-    from .symbolic.dynamics import SymbolicDynamics
+    from armlab.symbolic import SymbolicChain
+    from armlab.symbolic import report as rep
+    from armlab.symbolic.dynamics import SymbolicDynamics
 
     chain = SymbolicChain.from_robot(robot, symbols=rep.SYMBOLS)
     T = chain.tool_transform()
@@ -999,7 +999,7 @@ def _report_reduced() -> tuple[Any, Any]:
 
 
 def _check_robot(robot: Any) -> None:
-    from . import ik as _ik
+    from armlab import ik as _ik
 
     fam = robot.ik_family
     if robot.n != 4 or robot.dh is None or fam is None or not robot.has_inertia:
@@ -1064,7 +1064,8 @@ def _shape_text(s: Any) -> str:
 def _section_design(ctx: dict[str, Any], page: _Page) -> str:
     from matplotlib.figure import Figure
 
-    from . import design, plot
+    from armlab.model import design
+    from armlab.viz import plot
 
     robot = ctx["robot"]
     out = [
@@ -1198,7 +1199,7 @@ def _angle_cell(v: float, key: str, symbolic: str | None = None) -> str:
 def _section_dh(ctx: dict[str, Any], page: _Page) -> str:
     from matplotlib.figure import Figure
 
-    from . import plot
+    from armlab.viz import plot
 
     robot = ctx["robot"]
     rows = []
@@ -1377,7 +1378,7 @@ def _section_fk(ctx: dict[str, Any], page: _Page) -> str:
 def _section_jacobian(ctx: dict[str, Any], page: _Page) -> str:
     import sympy as sp
 
-    from .symbolic import report as rep
+    from armlab.symbolic import report as rep
 
     robot, sym = ctx["robot"], ctx["sym"]
     q = sym.chain.q
@@ -1791,7 +1792,8 @@ def _singular_families(robot: Any) -> list[dict[str, Any]]:
 
 
 def _section_singularities(ctx: dict[str, Any], page: _Page) -> str:
-    from . import plot, workspace
+    from armlab import workspace
+    from armlab.viz import plot
 
     robot, sym = ctx["robot"], ctx["sym"]
     q = sym.chain.q
@@ -2109,7 +2111,7 @@ def _metrics_table(page: _Page, ident: str, caption: str, traj: Any, m: Any, rob
 
 
 def _section_control(ctx: dict[str, Any], page: _Page) -> str:
-    from . import plot
+    from armlab.viz import plot
 
     robot = ctx["robot"]
     e = ctx["experiment"]
@@ -2274,12 +2276,12 @@ def _section_build(ctx: dict[str, Any], page: _Page) -> str:
     import matplotlib
     import sympy
 
-    import armlab
+    from armlab._version import __version__
 
     rows = [
         f"<tr><td>{_esc(k)}</td><td>{_esc(v)}</td></tr>"
         for k, v in (
-            ("armlab", armlab.__version__),
+            ("armlab", __version__),
             ("Python", platform.python_version()),
             ("NumPy", np.__version__),
             ("SymPy", sympy.__version__),
@@ -2309,9 +2311,11 @@ def _section_build(ctx: dict[str, Any], page: _Page) -> str:
 def _compute(robot: Any, quick: bool, page: _Page) -> dict[str, Any]:
     import sympy as sp
 
-    import armlab
-
-    from .symbolic import report as rep
+    from armlab.sim.control import PD, damping_ratios
+    from armlab.sim.metrics import step_metrics
+    from armlab.sim.simulate import simulate
+    from armlab.sim.trajectory import Step
+    from armlab.symbolic import report as rep
 
     ctx: dict[str, Any] = {"robot": robot}
 
@@ -2413,22 +2417,22 @@ def _compute(robot: Any, quick: bool, page: _Page) -> dict[str, Any]:
         e = robot.step_experiment()
         ctx["experiment"] = e
         common = dict(
-            controller=armlab.PD.from_robot(robot),
-            reference=armlab.Step(e["goal"], t=e["t_step"]),
+            controller=PD.from_robot(robot),
+            reference=Step(e["goal"], t=e["t_step"]),
             q0=e["q0"],
             duration=e["duration"],
             dt=e["dt"],
             integrator="rk4",
         )
-        ctx["traj"] = armlab.simulate(robot, **common)
-        ctx["traj_unlimited"] = armlab.simulate(robot, effort_limits=False, **common)
-        ctx["metrics"] = armlab.step_metrics(ctx["traj"])
-        ctx["metrics_unlimited"] = armlab.step_metrics(ctx["traj_unlimited"])
+        ctx["traj"] = simulate(robot, **common)
+        ctx["traj_unlimited"] = simulate(robot, effort_limits=False, **common)
+        ctx["metrics"] = step_metrics(ctx["traj"])
+        ctx["metrics_unlimited"] = step_metrics(ctx["traj_unlimited"])
 
     timed("PD experiment", run)
     kp, kd = robot.gains["pd"]["kp"], robot.gains["pd"]["kd"]
     zq = robot.random_q(40 if quick else 400, seed=3)
-    zs = np.array([armlab.damping_ratios(robot, kp, kd, q)["zeta"] for q in zq])
+    zs = np.array([damping_ratios(robot, kp, kd, q)["zeta"] for q in zq])
     ctx["zeta"] = (zs.min(axis=0), zs.max(axis=0))
     ctx["zeta_samples"] = len(zq)
     # errata text
@@ -2451,7 +2455,7 @@ def _reduced_example(robot: Any) -> dict[str, float]:
 
 def _reduced_core(robot: Any) -> Any:
     """The arm with links 3 and 4 replaced by the reduced model's example bodies (for the core)."""
-    from .model import Link, Robot
+    from armlab.model.robot import Link, Robot
 
     p = _reduced_example(robot)
     links = list(robot.links)
@@ -2670,7 +2674,8 @@ def build_report(robot: Any, out_dir: str | Path, *, quick: bool = False) -> Pat
     The page is self-contained: images as base64 PNG, equations as MathML, no scripts, no external
     fonts, style sheets or links. Raises :class:`armlab.ArgumentError` for an arm the report does not
     cover."""
-    from .model import Robot, load
+    from armlab.io.load import load
+    from armlab.model.robot import Robot
 
     if not isinstance(robot, Robot):
         robot = load(robot)
@@ -2707,7 +2712,7 @@ def build_report(robot: Any, out_dir: str | Path, *, quick: bool = False) -> Pat
         f'<section id="{ident}">\n<h2>{_esc(title)}</h2>\n{bodies[ident]}</section>'
         for ident, title in SECTIONS
     )
-    import armlab
+    from armlab._version import __version__
 
     title = f"{robot.name}: the PRRR design report, redone"
     doc = (
@@ -2715,18 +2720,18 @@ def build_report(robot: Any, out_dir: str | Path, *, quick: bool = False) -> Pat
         '<html lang="en">\n<head>\n<meta charset="utf-8">\n'
         '<meta name="viewport" content="width=device-width, initial-scale=1">\n'
         f"<title>{_esc(title)}</title>\n"
-        f'<meta name="generator" content="armlab {_esc(armlab.__version__)}">\n'
+        f'<meta name="generator" content="armlab {_esc(__version__)}">\n'
         f"<style>{_CSS}</style>\n</head>\n<body>\n"
         '<div class="layout">\n' + _toc(page) + "\n<main>\n"
         '<header class="title">\n'
-        f"<p>armlab {_esc(armlab.__version__)} · model <code>{_esc(robot.name)}</code></p>\n"
+        f"<p>armlab {_esc(__version__)} · model <code>{_esc(robot.name)}</code></p>\n"
         "<h1>Designing, modelling, control and simulation of a 4-joint PRRR manipulator, redone</h1>\n"
         "<p>Kinematics, inverse kinematics, singularities, dynamics and PD control of the design "
         "report's arm, derived again and checked, with the report's errors corrected.</p>\n"
         "</header>\n"
         + sections
         + "\n<footer>Generated by armlab "
-        + _esc(armlab.__version__)
+        + _esc(__version__)
         + " (<code>armlab report</code>). Self-contained: no network access, no scripts.</footer>\n"
         "</main>\n</div>\n</body>\n</html>\n"
     )

@@ -20,8 +20,8 @@ from typing import Any
 
 import numpy as np
 
-from . import _arrays
-from .errors import ArgumentError, ShapeError
+from armlab import _arrays
+from armlab.errors import ArgumentError, ShapeError
 
 __all__ = [
     "Reference",
@@ -58,7 +58,7 @@ class Reference(ABC):
     def evaluate(self, t: Any, q0: Any = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The reference at times ``t`` (K,) s: positions, velocities, accelerations, each (K, n).
         ``q0`` is the start configuration used by references that start from the robot's state."""
-        from . import _core
+        from armlab import _core
 
         n = self._size()
         start = np.zeros(n) if q0 is None else _arrays.as_f64(q0, "q0").reshape(-1)

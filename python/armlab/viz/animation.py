@@ -1,6 +1,6 @@
 """Animations of simulated trajectories: the arm in 3D over time, written to GIF or MP4.
 
-This module imports matplotlib (like :mod:`armlab.plot`, whose :func:`~armlab.plot.draw_robot` draws
+This module imports matplotlib (like :mod:`armlab.plot`, whose :func:`~armlab.viz.plot.draw_robot` draws
 every frame). GIF is written with Pillow; MP4 with ffmpeg from ``imageio-ffmpeg`` (``pip install
 imageio-ffmpeg``), which ships its own ffmpeg binary, so no system ffmpeg is needed.
 
@@ -36,8 +36,8 @@ import numpy as np
 from matplotlib import animation as _animation
 from matplotlib.figure import Figure
 
-from . import plot as _plot
-from .errors import ArgumentError
+from armlab.errors import ArgumentError
+from armlab.viz import plot as _plot
 
 __all__ = ["SUFFIXES", "animate", "frame_times", "overlay_lines"]
 
@@ -202,7 +202,7 @@ def animate(
 ) -> Path:
     """Writes the trajectory as an animation of the arm and returns the path.
 
-    Every frame is :func:`armlab.plot.draw_robot` at the joint values of that frame's time (linear
+    Every frame is :func:`armlab.viz.plot.draw_robot` at the joint values of that frame's time (linear
     between the trajectory's samples), seen by the same camera within the same axis limits (the
     box holding the arm at every pose shown). Above the arm: the time ``t = ... s`` and each joint's
     value, metres for prismatic joints and degrees for revolute ones, in its link's colour.

@@ -21,10 +21,10 @@ from typing import Any
 
 import numpy as np
 
-from . import _arrays
-from .control import Controller
-from .errors import ArgumentError, ModelError
-from .trajectory import Reference
+from armlab import _arrays
+from armlab.errors import ArgumentError, ModelError
+from armlab.sim.control import Controller
+from armlab.sim.trajectory import Reference
 
 __all__ = ["Trajectory", "simulate", "simulate_batch", "INTEGRATORS", "HARD_STOPS"]
 
@@ -196,7 +196,7 @@ def _options(
 def _state(robot: Any, x: Any, what: str) -> np.ndarray:
     a = np.zeros(robot.n) if x is None else _arrays.as_f64(x, what).reshape(-1)
     if a.shape != (robot.n,):
-        from .errors import ShapeError
+        from armlab.errors import ShapeError
 
         raise ShapeError(f"{what}: expected {robot.n} joint values, got {a.size}")
     _arrays.check_finite(a, what)
@@ -238,7 +238,7 @@ def simulate(
 
     Raises :class:`ArgumentError` for bad options, :class:`ShapeError` for bad states,
     :class:`NumericalError` when the run diverges (the message says when and in which joint)."""
-    from . import _core
+    from armlab import _core
 
     if not robot.has_inertia:
         raise ModelError(f"{robot.name}: simulation needs inertial parameters (the model has none)")
@@ -305,7 +305,7 @@ def simulate_batch(
     of :func:`simulate`, shared by every run, except ``seed``, which may also be a sequence of N
     seeds (one noise realisation per run). Returns N items, each a :class:`Trajectory` or the
     exception that stopped that run (a diverging run does not stop the others)."""
-    from . import _core
+    from armlab import _core
 
     if not robot.has_inertia:
         raise ModelError(f"{robot.name}: simulation needs inertial parameters (the model has none)")

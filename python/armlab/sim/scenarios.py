@@ -14,11 +14,11 @@ from typing import Any
 
 import numpy as np
 
-from . import _arrays
-from .control import ComputedTorque, Controller
-from .errors import ArgumentError, NumericalError
-from .simulate import Trajectory, simulate
-from .trajectory import Constant, Quintic, Samples
+from armlab import _arrays
+from armlab.errors import ArgumentError, NumericalError
+from armlab.sim.control import ComputedTorque, Controller
+from armlab.sim.simulate import Trajectory, simulate
+from armlab.sim.trajectory import Constant, Quintic, Samples
 
 __all__ = ["cartesian_line", "solve_position", "Phase", "ScenarioRun", "pick_and_place"]
 
@@ -86,7 +86,7 @@ class Phase:
 
 @dataclass
 class ScenarioRun:
-    """A simulated scenario: the whole :class:`~armlab.simulate.Trajectory` (phases joined, times
+    """A simulated scenario: the whole :class:`~armlab.sim.simulate.Trajectory` (phases joined, times
     continuous) and its :class:`Phase` list; ``tool_error`` (N,) m is the distance of the tool point
     from where the reference puts it."""
 

@@ -28,8 +28,8 @@ from typing import Any
 
 import numpy as np
 
-from . import _arrays
-from .errors import ArgumentError, ModelError, ShapeError
+from armlab import _arrays
+from armlab.errors import ArgumentError, ModelError, ShapeError
 
 __all__ = [
     "Controller",

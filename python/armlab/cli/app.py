@@ -25,8 +25,7 @@ from rich.markup import escape
 from rich.table import Table
 
 import armlab
-
-from .errors import ArmlabError
+from armlab.errors import ArmlabError
 
 app = typer.Typer(
     add_completion=False,
@@ -262,7 +261,7 @@ def fk_dict(robot: armlab.Robot, q: np.ndarray) -> dict[str, Any]:
     t = robot.fk(q)
     j = robot.jacobian(q)
     s = armlab.kinematics.singular_values(robot, q)
-    rpy = armlab.model.rpy_of(t)
+    rpy = armlab.model.robot.rpy_of(t)
     return dict(
         q=q,
         tool_pose=t,
@@ -368,7 +367,7 @@ def ik_target(
         )
     if pose is not None:
         rpy = [math.radians(a) if deg else a for a in pose[3:]]
-        return "pose", armlab.model.pose_matrix(pose[:3], rpy)
+        return "pose", armlab.model.robot.pose_matrix(pose[:3], rpy)
     if matrix is not None:
         return "pose", np.array(matrix, dtype=float).reshape(4, 4)
     return "position", np.array(position, dtype=float)
@@ -386,7 +385,7 @@ def ik_dict(
     tol: float,
 ) -> tuple[dict[str, Any], Any]:
     """What ``armlab ik`` reports (SI units) and the result it comes from."""
-    from . import ik as _ik
+    from armlab import ik as _ik
 
     closed = robot.ik_family is not None
     if kind == "position":
@@ -517,7 +516,7 @@ def print_ik(r: armlab.Robot, out: dict[str, Any], res: Any, deg: bool) -> None:
     target = out["target"]
     if out["target_kind"] == "pose":
         console.print(_matrix_table("Target tool pose T_0_P (m)", target))
-        rpy = armlab.model.rpy_of(target)
+        rpy = armlab.model.robot.rpy_of(target)
         console.print(
             f"position = ({', '.join(f'{v:.6f}' for v in target[:3, 3])}) m;  roll, pitch, yaw = "
             f"({', '.join(f'{v:.3f}' for v in np.degrees(rpy))}) deg",
@@ -606,17 +605,17 @@ def export(
         _fail("nothing to do: give --urdf PATH, --mjcf PATH and/or --toml PATH")
     try:
         if urdf is not None:
-            from .io import urdf as _urdf
+            from armlab.io import urdf as _urdf
 
             _urdf.write_urdf(r, urdf)
             console.print(f"wrote {urdf}")
         if mjcf is not None:
-            from .io import mjcf as _mjcf
+            from armlab.io import mjcf as _mjcf
 
             _mjcf.write_mjcf(r, mjcf)
             console.print(f"wrote {mjcf}")
         if toml is not None:
-            r.to_toml(toml)
+            armlab.save(r, toml)
             console.print(f"wrote {toml}")
     except (ArmlabError, OSError) as e:
         _fail(str(e))
@@ -685,7 +684,7 @@ def metrics_table(m: Any, title: str) -> Table:
 
 
 def _write_figures(traj: Any, out: Path, stem: str) -> list[Path]:
-    from . import plot
+    from armlab.viz import plot
 
     out.mkdir(parents=True, exist_ok=True)
     paths: list[Path] = []
@@ -811,7 +810,7 @@ def simulate_command(
     if plot_:
         written += _write_figures(traj, out, f"{r.name}_{controller}_{reference}")
     if animate is not None:
-        from . import animate as _animate
+        from armlab.viz import animation as _animate
 
         try:
             written.append(_animate.animate(traj, animate, fps=10))
@@ -841,7 +840,7 @@ def scenario(
 ) -> None:
     """Run a ready-made scenario: pick-and-place (approach, descend, grasp, lift, transfer, place,
     release, retreat, with the payload carried in between), straight tool lines solved by IK."""
-    from . import scenarios
+    from armlab.sim import scenarios
 
     if name != "pick-and-place":
         _fail(f"scenario: expected pick-and-place, got {name!r}")
@@ -895,7 +894,7 @@ def demo(
     correctly, the report's PD step experiment (5 s at 1 kHz) with its metrics, and the figures."""
     import time
 
-    from . import plot
+    from armlab.viz import plot
 
     started = time.perf_counter()
     r = _load(robot)
@@ -965,7 +964,7 @@ def demo(
         written += _write_figures(traj, out, f"{r.name}_pd_step")
         written.append(traj.to_csv(out / f"{r.name}_pd_step.csv"))
     if r.name == "prrr" or r.ik_family is not None:
-        from . import report as _report
+        from armlab import report as _report
 
         console.rule("the design report, redone")
         try:
@@ -978,10 +977,10 @@ def demo(
     console.print(f"[dim]done in {time.perf_counter() - started:.1f} s[/]")
 
 
-from ._cli_derive import register as _register_derive  # noqa: E402
-from ._cli_report import register as _register_report  # noqa: E402
-from ._cli_study import register as _register_study  # noqa: E402  (commands defined in their modules)
-from ._cli_view import register as _register_view  # noqa: E402
+from armlab.cli.derive import register as _register_derive  # noqa: E402
+from armlab.cli.report import register as _register_report  # noqa: E402
+from armlab.cli.study import register as _register_study  # noqa: E402  (commands defined in their modules)
+from armlab.cli.view import register as _register_view  # noqa: E402
 
 _register_study(app)
 _register_view(app)

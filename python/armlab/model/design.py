@@ -38,7 +38,6 @@ Example (a 6061 aluminium tube, 250 mm outside and 200 mm inside diameter, 1 m l
 
 from __future__ import annotations
 
-import difflib
 import math
 import numbers
 from collections.abc import Iterable, Mapping, Sequence
@@ -47,7 +46,7 @@ from typing import Any
 
 import numpy as np
 
-from .errors import ArgumentError, ModelError, ParseError, ShapeError
+from armlab.errors import ArgumentError, ModelError, ParseError, ShapeError, did_you_mean
 
 __all__ = [
     "MATERIALS",
@@ -197,7 +196,7 @@ class Shape:
         if self.kind not in KINDS:
             raise ModelError(
                 f"{where}.kind: expected one of {sorted(KINDS)}, got {self.kind!r}"
-                + _did_you_mean(str(self.kind), KINDS)
+                + did_you_mean(str(self.kind), KINDS)
             )
         dims = _canonical_dims(self.kind, self.dims, where)
         _check_dim_relations(self.kind, dims, where, names=None)
@@ -234,7 +233,7 @@ class Shape:
             if self.material not in MATERIALS:
                 raise ModelError(
                     f"{where}.material: unknown material {self.material!r} (give density for a "
-                    f"material that is not bundled)" + _did_you_mean(self.material, MATERIALS)
+                    f"material that is not bundled)" + did_you_mean(self.material, MATERIALS)
                 )
             density = MATERIALS[self.material]
         if density is not None:
@@ -308,11 +307,6 @@ class Shape:
 
 def _at(where: str, key: str) -> str:
     return f"{where}.{key}" if where else key
-
-
-def _did_you_mean(word: str, candidates: Iterable[str]) -> str:
-    close = difflib.get_close_matches(word, list(candidates), n=1, cutoff=0.6)
-    return f" (did you mean {close[0]!r}?)" if close else ""
 
 
 def _is_number(value: Any) -> bool:
@@ -447,7 +441,7 @@ def shape_from_spec(
     if kind not in KINDS:
         raise ParseError(
             f"{_at(where, 'kind')}: expected one of {sorted(KINDS)}, got {kind!r}"
-            + _did_you_mean(kind, KINDS)
+            + did_you_mean(kind, KINDS)
         )
 
     # Unknown keys, and keys of another kind.
@@ -465,7 +459,7 @@ def shape_from_spec(
             )
         raise ParseError(
             f"{_at(where, key)}: unknown key for kind {kind!r}"
-            + _did_you_mean(key, allowed)
+            + did_you_mean(key, allowed)
             + f"; expected one of {list(allowed)}"
         )
 
@@ -526,7 +520,7 @@ def shape_from_spec(
         if material not in table:
             raise ParseError(
                 f"{_at(where, 'material')}: unknown material {material!r}"
-                + _did_you_mean(material, table)
+                + did_you_mean(material, table)
                 + f"; expected one of {sorted(table)} or a density"
             )
         density = _number(table[material], f"materials.{material}", "kg/m^3", positive=True)
