@@ -26,7 +26,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import armlab
-from armlab import dynamics
+from helpers.dynamics import power, total_energy
 from oracles.dynamics_oracles import (
     MujocoDynamics,
     PinDynamics,
@@ -125,7 +125,7 @@ def check_identities(robot, q, qd, qdd, f):
         tau = robot.rnea(q, qd, qdd, w)
         qdd2 = robot.forward_dynamics(q, qd, tau, w)
         assert relative_error(qdd2, qdd) <= 1e-10 * max(1.0, cond)
-        qdd3 = dynamics.forward_dynamics_crba(robot, q, qd, tau, w)
+        qdd3 = robot._core.forward_dynamics_crba(q, qd, tau, w)
         assert relative_error(qdd3, qdd2) <= 1e-10 * max(1.0, cond)
     # The tool wrench is -J^T f.
     jtf = robot.jacobian(q).T @ f
@@ -136,9 +136,7 @@ def check_identities(robot, q, qd, qdd, f):
     mdot = derivative(lambda t: robot.mass_matrix(q + t * qd))
     s = mdot - 2 * c
     assert np.abs(s + s.T).max() <= TOL * max(1.0, np.abs(mdot).max(), np.abs(c).max())
-    assert np.abs(dynamics.mass_matrix_dot(robot, q, qd) - mdot).max() <= TOL * max(
-        1.0, np.abs(mdot).max()
-    )
+    assert np.abs(c + c.T - mdot).max() <= TOL * max(1.0, np.abs(mdot).max())
     # g = dV/dq.
     dv = np.array([derivative(lambda t, e=e: robot.potential_energy(q + t * e)) for e in np.eye(n)])
     assert relative_error(dv, g) <= TOL
@@ -149,11 +147,9 @@ def check_identities(robot, q, qd, qdd, f):
     for w in (None, f):
         acc = robot.forward_dynamics(q, qd, tau, w)
         h = 1e-3 / math.sqrt(1 + np.abs(acc).max())
-        de = derivative(
-            lambda t, acc=acc: dynamics.total_energy(robot, q + t * qd, qd + t * acc), h
-        )
-        p = dynamics.power(robot, q, qd, tau, w)
-        floor = 4e-15 * abs(dynamics.total_energy(robot, q, qd)) / h
+        de = derivative(lambda t, acc=acc: total_energy(robot, q + t * qd, qd + t * acc), h)
+        p = power(robot, q, qd, tau, w)
+        floor = 4e-15 * abs(total_energy(robot, q, qd)) / h
         assert abs(de - p) <= TOL * (1 + abs(p) + np.abs(qd * acc).sum()) + floor
     # M^-1 M = I.
     mi = robot.inverse_mass_matrix(q)
@@ -481,7 +477,6 @@ def test_kinematics_only_robot_has_no_dynamics():
         lambda: robot.inverse_mass_matrix([0]),
         lambda: robot.kinetic_energy([0], [0]),
         lambda: robot.potential_energy([0]),
-        lambda: dynamics.forward_dynamics_crba(robot, [0], [0], [0]),
     ):
         with pytest.raises(armlab.ModelError, match="no inertial parameters"):
             call()

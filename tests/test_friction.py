@@ -15,9 +15,9 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import armlab
-from armlab import dynamics
 from armlab.errors import ModelError, ParseError
 from armlab.io import toml
+from helpers.dynamics import total_energy
 from oracles.dynamics_oracles import relative_error
 from test_dynamics import derivative, inertial_chains, random_state
 
@@ -98,7 +98,7 @@ def test_forward_dynamics_inverts_rnea_with_drives(chain):
         tau = robot.rnea(q, qd, qdd, w)
         tol = 1e-10 * max(kappa, 1.0) * (1 + np.max(np.abs(qdd)))
         assert np.max(np.abs(robot.forward_dynamics(q, qd, tau, w) - qdd)) < tol
-        assert np.max(np.abs(dynamics.forward_dynamics_crba(robot, q, qd, tau, w) - qdd)) < tol
+        assert np.max(np.abs(robot._core.forward_dynamics_crba(q, qd, tau, w) - qdd)) < tol
     # Batches agree with single calls.
     qs, qds, qdds = (np.array([x, 0.5 * x]) for x in (q, qd, qdd))
     np.testing.assert_allclose(
@@ -117,10 +117,10 @@ def test_energy_balance_with_drives(chain):
     assert abs(t - ideal.kinetic_energy(q, qd) - 0.5 * robot.armature @ qd**2) < 1e-12 * (1 + t)
     qdd = robot.forward_dynamics(q, qd, tau)
     h = 1e-3 / math.sqrt(1 + np.max(np.abs(qdd)))
-    de = derivative(lambda s: dynamics.total_energy(robot, q + s * qd, qd + s * qdd), h)
+    de = derivative(lambda s: total_energy(robot, q + s * qd, qd + s * qdd), h)
     power = qd @ (tau - friction(robot, qd))
     scale = 1 + abs(power) + np.sum(np.abs(qd * qdd))
-    floor = 4e-15 * abs(dynamics.total_energy(robot, q, qd)) / h
+    floor = 4e-15 * abs(total_energy(robot, q, qd)) / h
     assert abs(de - power) < 1e-9 * scale + floor
 
 

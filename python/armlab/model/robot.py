@@ -225,6 +225,27 @@ class Robot:
     per :class:`Joint` field: ``viscous``, ``coulomb``, ``coulomb_velocity``, ``stribeck``,
     ``stribeck_velocity``, ``rotor_inertia``, ``gear_ratio``, and ``armature`` (the reflected rotor
     inertia on the mass matrix diagonal).
+
+    Dynamics (DESIGN.md, convention 6), for a robot with inertial parameters (``has_inertia``)::
+
+        tau = M(q) qdd + C(q, qd) qd + g(q) - J(q)^T f_tool   (+ armature qdd + friction(qd))
+
+    ``M`` (n, n) by the composite-rigid-body algorithm (:meth:`mass_matrix`, Featherstone 2008,
+    Table 6.2); ``C`` (n, n) Christoffel-consistent, so ``Mdot - 2C`` is skew-symmetric
+    (:meth:`coriolis`); ``g`` (n,) the torque that holds the arm still against ``gravity_vector``
+    (:meth:`gravity`), ``C qd + g`` is :meth:`bias`; ``f_tool`` (6,) a wrench ``[f; n]`` (N, N m) on
+    the tool point in base axes, ``J`` the base Jacobian. Inverse dynamics is the recursive
+    Newton-Euler algorithm (:meth:`rnea`, Table 5.1), forward dynamics the articulated-body algorithm
+    (:meth:`forward_dynamics`, Table 7.1), which never inverts ``M``. Every method takes ``q``, ``qd``,
+    ... of shape (n,) or batches (N, n); batches run on all cores. SI units; a prismatic joint's
+    "torque" is a force in N.
+
+    >>> import numpy as np, armlab
+    >>> robot = armlab.load("prrr")
+    >>> q = robot.pose("home")
+    >>> tau = robot.gravity(q)                      # what the joints must apply to hold still
+    >>> bool(np.allclose(robot.forward_dynamics(q, np.zeros(4), tau), 0.0))
+    True
     """
 
     def __init__(
@@ -725,7 +746,7 @@ class Robot:
     # ------------------------------------------------------------------ dynamics
     # Each method is one call into the compiled core (armlab._core), which accepts any array-like
     # input of shape (n,) or (N, n) and runs batches in parallel without the GIL. The equation of
-    # motion is tau = M(q) qdd + C(q, qd) qd + g(q) - J(q)^T f_tool (see armlab.dynamics).
+    # motion is tau = M(q) qdd + C(q, qd) qd + g(q) - J(q)^T f_tool (see the Robot class docstring).
 
     _DYNAMICS_CALLS = (
         "rnea",
