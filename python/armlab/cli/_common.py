@@ -35,8 +35,12 @@ EXIT_USAGE = 2
 console = Console(width=max(Console().width, 132))
 """Standard output, at least 132 columns wide so that the tables do not wrap in a narrow terminal."""
 
-err_console = Console(stderr=True)
-"""Standard error: errors, warnings and progress bars (so that ``--json`` output stays clean)."""
+
+def err_console() -> Console:
+    """A console on standard error, for errors, warnings and progress bars (so that ``--json``
+    output stays clean). Made at each call, so that its colours follow the stream of that moment."""
+    return Console(stderr=True)
+
 
 ROBOT_HELP = (
     "A bundled model name (" + ", ".join(armlab.bundled_models()) + ") or a .toml/.urdf path."
@@ -48,7 +52,7 @@ def fail(msg: str) -> NoReturn:
     """Prints ``error: <msg>`` on standard error and ends the command with exit code 2.
 
     The message is printed as written (square brackets in it are not read as rich markup)."""
-    err_console.print(f"[bold red]error:[/] {escape(msg)}", highlight=False)
+    err_console().print(f"[bold red]error:[/] {escape(msg)}", highlight=False)
     raise typer.Exit(EXIT_USAGE)
 
 
