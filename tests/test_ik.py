@@ -19,7 +19,6 @@ from hypothesis import strategies as st
 from typer.testing import CliRunner
 
 import armlab
-import armlab.ik
 from armlab.cli import app
 from armlab.kinematics import rotation_log
 
@@ -398,7 +397,7 @@ def test_family_is_recognised_in_both_conventions(prrr):
     assert res.success and contains(res.solutions, q)
     for name in ("puma560", "scara", "planar2r"):
         robot = armlab.load(name)
-        assert robot.ik_family is None and armlab.ik.why_not(robot)
+        assert robot.ik_family is None and robot.ik_family_reason
         assert robot.ik(robot.fk(robot.random_q(seed=1))).method.startswith("numeric")
 
 

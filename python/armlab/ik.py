@@ -13,13 +13,18 @@ Targets are tool poses ``T_0_P`` (4, 4) in frame 0, as :meth:`armlab.Robot.fk` r
 or batches (N, 4, 4). Residuals are ``target - reached`` in base axes, linear first:
 ``[p* - p; log(R* R^T)]`` (m, rad).
 
-- :func:`solve` (``robot.ik``): the closed form where the arm has one (the PRRR family: see
+The solvers are methods of the robot; this module holds their results and the code behind them:
+
+- :meth:`Robot.ik <armlab.model.robot.Robot.ik>`: the closed form where the arm has one (the PRRR
+  family, :attr:`Robot.ik_family <armlab.model.robot.Robot.ik_family>`: see
   ``docs/report-errata.md`` and the Rust module ``armlab_core::ik::prrr`` for the derivation), else
   numeric IK on the full pose.
-- :func:`solve_numeric` (``robot.ik_numeric``): damped least squares / LM for any chain, with the damping
-  schemes of Wampler, Chan and Sugihara, named tasks and weights, joint limits and seeded restarts.
-- :func:`solve_position` (``robot.ik_position``): a position target with one more scalar fixed (the
-  roll ``theta4``, ``theta3``, or the tilt of the roll axis), PRRR family only: up to four solutions.
+- :meth:`Robot.ik_numeric <armlab.model.robot.Robot.ik_numeric>`: damped least squares / LM for any
+  chain, with the damping schemes of Wampler, Chan and Sugihara, named tasks and weights, joint
+  limits and seeded restarts.
+- :meth:`Robot.ik_position <armlab.model.robot.Robot.ik_position>`: a position target with one more
+  scalar fixed (the roll ``theta4``, ``theta3``, or the tilt of the roll axis), PRRR family only: up
+  to four solutions.
 
 An IK that finds no exact solution is not an error: the result says so in ``success`` and ``reason``
 (which part of the target cannot be met, and by how much) and carries the residual per task axis.
@@ -32,12 +37,15 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from armlab import _arrays
 from armlab.errors import ArgumentError, ShapeError
+
+if TYPE_CHECKING:
+    from armlab.model.robot import Robot
 
 __all__ = [
     "IkCandidate",
@@ -46,10 +54,6 @@ __all__ = [
     "TASKS",
     "DAMPING",
     "STATUS",
-    "family",
-    "solve",
-    "solve_numeric",
-    "solve_position",
 ]
 
 #: Default tolerance of a solution: position error in m, orientation error in rad.
@@ -274,25 +278,11 @@ def _result(d: dict[str, Any], task: str) -> IkResult:
 
 
 # ----------------------------------------------------------------------------------------------------
-# solvers
+# solvers (behind Robot.ik, Robot.ik_numeric and Robot.ik_position, which document them)
 
 
-def family(robot: Any) -> dict[str, Any] | None:
-    """The closed-form family of ``robot``, or None. For a PRRR-family arm: a dict with ``family``
-    ("prrr"), the canonical parameters ``h`` (height of the theta3 axis at d1 = 0), ``l3``, ``d4``,
-    ``d5``, ``l5``, ``D = d4 + d5`` (m), ``offsets`` (4,) (``theta_i = q_i + offset_i``, rad) and
-    ``tool_rotation`` (3, 3), and ``why`` (empty). For other arms, None (:func:`why_not` says why)."""
-    params, _why = robot._core_ik_family()
-    return params
-
-
-def why_not(robot: Any) -> str:
-    """Why ``robot`` has no closed-form IK (empty when it has one)."""
-    return robot._core_ik_family()[1]
-
-
-def solve(
-    robot: Any,
+def _solve(
+    robot: Robot,
     T_target: Any,
     *,
     tol: float = DEFAULT_TOL,
@@ -300,17 +290,11 @@ def solve(
     solutions: bool = False,
     **numeric: Any,
 ) -> IkResult | IkBatchResult:
-    """Inverse kinematics of a full-pose target: the closed form where ``robot`` has one (the PRRR
-    family), else :func:`solve_numeric` with ``task="pose"`` (``numeric`` keywords go there).
-
-    ``T_target``: (4, 4) tool pose ``T_0_P`` (m), or a batch (N, 4, 4). ``tol``: position tolerance (m);
-    ``tol_orientation``: orientation tolerance (rad, default ``tol``). Returns an :class:`IkResult`, or
-    an :class:`IkBatchResult` for a batch (``solutions=True`` adds each target's solutions, (N, K, n)).
-    """
+    """:meth:`Robot.ik`: the closed form where ``robot`` has one, else :func:`_solve_numeric`."""
     t = _target(T_target)
     tp, tr = _tols(tol, tol_orientation)
-    if family(robot) is None:
-        return solve_numeric(robot, t, tol=tp, tol_orientation=tr, **numeric)
+    if robot.ik_family is None:
+        return _solve_numeric(robot, t, tol=tp, tol_orientation=tr, **numeric)
     if numeric:
         raise ArgumentError(
             f"{sorted(numeric)}: options of the numeric solver; this arm has a closed form (use "
@@ -335,8 +319,8 @@ def solve(
     )
 
 
-def solve_position(
-    robot: Any,
+def _solve_position(
+    robot: Robot,
     position: Any,
     *,
     theta4: float | None = None,
@@ -344,10 +328,7 @@ def solve_position(
     tilt: float | None = None,
     tol: float = DEFAULT_TOL,
 ) -> IkResult:
-    """Closed-form IK of a tool-point position (3,) m for a PRRR-family arm, with exactly one more
-    scalar fixed: ``theta4`` (the roll joint value, rad), ``theta3`` (rad) or ``tilt`` (the angle in
-    [0, pi] rad between the roll axis and straight down, both signs of theta3). Up to four solutions
-    (eight for ``tilt``), filtered by the joint limits; ``residual`` has the axes x, y, z (m)."""
+    """:meth:`Robot.ik_position`: closed-form IK of a tool-point position with one more scalar."""
     p = _arrays.matrix(position, (3,), "position")
     given = {
         k: v for k, v in (("theta4", theta4), ("theta3", theta3), ("tilt", tilt)) if v is not None
@@ -361,10 +342,10 @@ def solve_position(
     value = float(value)
     if not math.isfinite(value):
         raise ShapeError(f"{fix} is {value}: expected a finite number")
-    if family(robot) is None:
+    if robot.ik_family is None:
         raise ArgumentError(
             f"{robot.name}: position targets with a fixed {fix} need the closed form of the PRRR "
-            f"family, which this arm does not have ({why_not(robot)}); use "
+            f"family, which this arm does not have ({robot.ik_family_reason}); use "
             "robot.ik_numeric(T, task='position')"
         )
     tp, _ = _tols(tol, None)
@@ -376,8 +357,37 @@ def solve_position(
     return _result(d, f"position with {fix} fixed")
 
 
-def solve_numeric(
-    robot: Any,
+def _numeric_options(
+    damping: str, attempts: int, max_iter: int, seed: int, lam: float | None
+) -> tuple[int, float | None]:
+    """Checks the options of the numeric solver: ``(seed, lam)`` as the core takes them."""
+    if damping not in DAMPING:
+        raise ArgumentError(f"damping: expected one of {DAMPING}, got {damping!r}")
+    for what, v in (("attempts", attempts), ("max_iter", max_iter)):
+        if int(v) != v or int(v) < 1:
+            raise ArgumentError(f"{what}: expected an integer >= 1, got {v!r}")
+    seed = int(seed)
+    if seed < 0:
+        raise ArgumentError(f"seed: expected an integer >= 0, got {seed}")
+    return seed, None if lam is None else float(lam)
+
+
+def _start(q0: Any, n: int, count: int | None) -> list[float] | None:
+    """The first start ``q0`` flattened for the core: (n,) for one target (``count`` None), (n,) or
+    (count, n) for a batch; None (one target) or [] (batch) when not given."""
+    if q0 is None:
+        return None if count is None else []
+    q0a = _arrays.joint_array(q0, n, "q0")
+    if count is None and q0a.ndim != 1:
+        raise ShapeError(f"q0: expected {n} joint values for one target, got {q0a.shape}")
+    if count is not None and q0a.ndim == 2 and q0a.shape[0] != count:
+        raise ShapeError(f"q0: expected ({count}, {n}) like T_target, got {q0a.shape}")
+    _arrays.check_finite(q0a, "q0")
+    return [float(v) for v in q0a.reshape(-1)]
+
+
+def _solve_numeric(
+    robot: Robot,
     T_target: Any,
     task: Any = "pose",
     q0: Any = None,
@@ -393,64 +403,23 @@ def solve_numeric(
     all_solutions: bool = False,
     joint_limits: bool = True,
 ) -> IkResult | IkBatchResult:
-    """Numeric IK (damped least squares / Levenberg-Marquardt) for any chain.
-
-    - ``T_target``: (4, 4) tool pose ``T_0_P`` or a batch (N, 4, 4); for position tasks only its
-      translation matters, for ``"position+axis"`` its translation and third column (the tool z axis).
-    - ``task``: ``"pose"`` (6 axes), ``"position"`` (x, y, z), ``"position+axis"`` (position and tool z
-      direction), axes joined by ``+`` (``"x+y+z+rz"``), a dict of axis weights (``{"x": 1, "rz": 0.5}``)
-      or 6 weights in the order x, y, z, rx, ry, rz (base axes). ``weights`` (6,) multiplies them.
-    - ``q0`` (n,) first start (default: the middle of the limits), or (N, n) one per target of a batch;
-      then ``attempts - 1`` random restarts within the limits, seeded by ``seed`` (target i of a batch
-      uses ``seed + i``).
-    - ``max_iter`` iterations per attempt; ``tol`` (m) and ``tol_orientation`` (rad, default ``tol``) on
-      the norms of the linear and angular task residuals.
-    - ``damping``: ``"chan"`` (``W_n = lam E I``, default lam 1), ``"sugihara"`` (``E I + lam I``,
-      default lam 1e-4) or ``"wampler"`` (``lam I``, default lam 1e-4); see ``armlab_core::ik::numeric``.
-    - ``all_solutions``: use every attempt and collect all distinct solutions (else stop at the first).
-    - ``joint_limits``: enforce the limits (revolute values moved by whole turns into them, else
-      clamped; prismatic values clamped, never wrapped).
-
-    Returns an :class:`IkResult` (an :class:`IkBatchResult` for a batch)."""
+    """:meth:`Robot.ik_numeric`: damped least squares / Levenberg-Marquardt for any chain."""
     t = _target(T_target)
     tp, tr = _tols(tol, tol_orientation)
     name, w, desc = _task(task, weights)
-    if damping not in DAMPING:
-        raise ArgumentError(f"damping: expected one of {DAMPING}, got {damping!r}")
-    for what, v in (("attempts", attempts), ("max_iter", max_iter)):
-        if int(v) != v or int(v) < 1:
-            raise ArgumentError(f"{what}: expected an integer >= 1, got {v!r}")
-    seed = int(seed)
-    if seed < 0:
-        raise ArgumentError(f"seed: expected an integer >= 0, got {seed}")
-    lam_v = None if lam is None else float(lam)
+    seed, lam_v = _numeric_options(damping, attempts, max_iter, seed, lam)
     from armlab import _core
 
-    n = robot.n
     if t.ndim == 2:
-        q0v = None
-        if q0 is not None:
-            q0a = _arrays.joint_array(q0, n, "q0")
-            if q0a.ndim != 1:
-                raise ShapeError(f"q0: expected {n} joint values for one target, got {q0a.shape}")
-            _arrays.check_finite(q0a, "q0")
-            q0v = [float(v) for v in q0a]
         d = _core.ik_numeric(
-            robot._core, t, name, w, q0v, seed, int(attempts), int(max_iter), tp, tr, damping,
-            lam_v, bool(all_solutions), bool(joint_limits), list(robot.joint_names),
+            robot._core, t, name, w, _start(q0, robot.n, None), seed, int(attempts),
+            int(max_iter), tp, tr, damping, lam_v, bool(all_solutions), bool(joint_limits),
+            list(robot.joint_names),
         )  # fmt: skip
         return _result(d, desc)
-    count = t.shape[0]
-    q0_flat: list[float] = []
-    if q0 is not None:
-        q0a = _arrays.joint_array(q0, n, "q0")
-        if q0a.ndim == 2 and q0a.shape[0] != count:
-            raise ShapeError(f"q0: expected ({count}, {n}) like T_target, got {q0a.shape}")
-        _arrays.check_finite(q0a, "q0")
-        q0_flat = [float(v) for v in q0a.reshape(-1)]
     q, su, pe, re, it, co = _core.ik_numeric_batch(
-        robot._core, t, name, w, q0_flat, seed, int(attempts), int(max_iter), tp, tr, damping,
-        lam_v, bool(all_solutions), bool(joint_limits),
+        robot._core, t, name, w, _start(q0, robot.n, t.shape[0]), seed, int(attempts),
+        int(max_iter), tp, tr, damping, lam_v, bool(all_solutions), bool(joint_limits),
     )  # fmt: skip
     return IkBatchResult(
         q=q,

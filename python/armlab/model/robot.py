@@ -22,7 +22,9 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from armlab import _arrays
+from armlab import ik as _ik
 from armlab.errors import LimitError, ModelError, ShapeError, did_you_mean
+from armlab.ik import IkBatchResult, IkResult
 from armlab.model import design as _design
 
 __all__ = [
@@ -875,7 +877,7 @@ class Robot:
         return self._core.potential_energy(q)
 
     # ------------------------------------------------------------------ inverse kinematics
-    # (methods that call the core's IK: ik, ik_numeric, ...)
+    # (methods that call the core's IK through armlab.ik: ik, ik_numeric, ik_position)
 
     def _core_ik_family(self) -> tuple[dict[str, Any] | None, str]:
         """The core's closed-form family of this arm, computed once: ``(params or None, why not)``."""
@@ -889,11 +891,18 @@ class Robot:
 
     @property
     def ik_family(self) -> dict[str, Any] | None:
-        """The closed-form IK family of this arm (a dict with ``family="prrr"`` and its canonical
-        parameters in m and rad), or None when only numeric IK applies."""
-        from armlab import ik
+        """The closed-form IK family of this arm, or None when only numeric IK applies
+        (:attr:`ik_family_reason` says why). For a PRRR-family arm: a dict with ``family`` ("prrr"),
+        the canonical parameters ``h`` (height of the theta3 axis at d1 = 0), ``l3``, ``d4``, ``d5``,
+        ``l5``, ``D = d4 + d5`` (m), ``offsets`` (4,) (``theta_i = q_i + offset_i``, rad) and
+        ``tool_rotation`` (3, 3), and ``why`` (empty)."""
+        return self._core_ik_family()[0]
 
-        return ik.family(self)
+    @property
+    def ik_family_reason(self) -> str:
+        """Why this arm has no closed-form IK (:attr:`ik_family` is None), in words; empty when it
+        has one."""
+        return self._core_ik_family()[1]
 
     def ik(
         self,
@@ -903,7 +912,7 @@ class Robot:
         tol_orientation: float | None = None,
         solutions: bool = False,
         **numeric: Any,
-    ) -> Any:
+    ) -> IkResult | IkBatchResult:
         """Inverse kinematics of a full tool pose ``T_0_P``: (4, 4), or (N, 4, 4) for a batch.
 
         Uses the closed form where the arm has one (the PRRR family: every branch, checked against
@@ -911,34 +920,51 @@ class Robot:
         tolerance (m); ``tol_orientation``: orientation tolerance (rad, default ``tol``). Returns an
         :class:`armlab.ik.IkResult` (``q`` (n,), ``solutions`` (k, n), ``success``, ``residual`` per task
         axis, ``reason``, ...), or an :class:`armlab.ik.IkBatchResult` for a batch (``solutions=True``
-        adds each target's solutions). ``success`` is never True for an unreachable pose; ``q``
-        always respects the joint limits.
+        adds each target's solutions, (N, K, n)). ``success`` is never True for an unreachable pose;
+        ``q`` always respects the joint limits.
 
         >>> import armlab
         >>> robot = armlab.load("prrr")
         >>> robot.ik(robot.fk([0.3, 0.5, -0.7, 0.2])).success
         True
         """
-        from armlab import ik
-
-        return ik.solve(
+        return _ik._solve(
             self, T_target, tol=tol, tol_orientation=tol_orientation, solutions=solutions, **numeric
         )
 
     def ik_numeric(
         self, T_target: Any, task: Any = "pose", q0: Any = None, seed: int = 0, **options: Any
-    ) -> Any:
+    ) -> IkResult | IkBatchResult:
         """Numeric inverse kinematics (damped least squares / Levenberg-Marquardt) for any chain.
 
-        ``T_target`` (4, 4) or (N, 4, 4); ``task``: "pose", "position", "position+axis", axes like
-        "x+y+z+rz", a dict of axis weights or 6 weights (x, y, z, rx, ry, rz); ``q0`` (n,) first start
-        (or (N, n) for a batch); ``seed`` of the random restarts. Options: ``weights``, ``attempts``
-        (100), ``max_iter`` (100), ``tol`` (1e-9 m), ``tol_orientation`` (rad), ``damping`` ("chan",
-        "sugihara", "wampler"), ``lam``, ``all_solutions``, ``joint_limits`` (True). See
-        :func:`armlab.ik.solve_numeric`."""
-        from armlab import ik
+        - ``T_target``: (4, 4) tool pose ``T_0_P`` or a batch (N, 4, 4); for position tasks only its
+          translation matters, for ``"position+axis"`` its translation and third column (the tool z
+          axis).
+        - ``task``: ``"pose"`` (6 axes), ``"position"`` (x, y, z), ``"position+axis"`` (position and
+          tool z direction), axes joined by ``+`` (``"x+y+z+rz"``), a dict of axis weights
+          (``{"x": 1, "rz": 0.5}``) or 6 weights in the order x, y, z, rx, ry, rz (base axes).
+        - ``q0`` (n,) first start (default: the middle of the limits), or (N, n) one per target of a
+          batch; then ``attempts - 1`` random restarts within the limits, seeded by ``seed`` (target i
+          of a batch uses ``seed + i``).
 
-        return ik.solve_numeric(self, T_target, task, q0, seed, **options)
+        Options: ``weights`` (6,) multiplies the task's weights; ``attempts`` (100); ``max_iter``
+        (100) iterations per attempt; ``tol`` (1e-9 m) and ``tol_orientation`` (rad, default
+        ``tol``) on the norms of the linear and angular task residuals; ``damping``: ``"chan"``
+        (``W_n = lam E I``, default lam 1), ``"sugihara"`` (``E I + lam I``, default lam 1e-4) or
+        ``"wampler"`` (``lam I``, default lam 1e-4), see ``armlab_core::ik::numeric``; ``lam``;
+        ``all_solutions`` (False): use every attempt and collect all distinct solutions (else stop at
+        the first); ``joint_limits`` (True): enforce the limits (revolute values moved by whole turns
+        into them, else clamped; prismatic values clamped, never wrapped).
+
+        Returns an :class:`armlab.ik.IkResult` (an :class:`armlab.ik.IkBatchResult` for a batch).
+
+        >>> import armlab
+        >>> robot = armlab.load("prrr")
+        >>> T = robot.fk([0.3, 0.5, -0.7, 0.2])
+        >>> robot.ik_numeric(T, task="position").position_error < 1e-9
+        True
+        """
+        return _ik._solve_numeric(self, T_target, task, q0, seed, **options)
 
     def ik_position(
         self,
@@ -948,13 +974,13 @@ class Robot:
         theta3: float | None = None,
         tilt: float | None = None,
         tol: float = 1e-9,
-    ) -> Any:
-        """Closed-form IK of a tool-point position (3,) m with one more scalar fixed (exactly one of
-        ``theta4`` (rad), ``theta3`` (rad) or ``tilt`` (rad, the roll axis from straight down)): up to
-        four solutions within the limits. PRRR-family arms only. See :func:`armlab.ik.solve_position`."""
-        from armlab import ik
-
-        return ik.solve_position(self, position, theta4=theta4, theta3=theta3, tilt=tilt, tol=tol)
+    ) -> IkResult:
+        """Closed-form IK of a tool-point position (3,) m for a PRRR-family arm, with exactly one more
+        scalar fixed: ``theta4`` (the roll joint value, rad), ``theta3`` (rad) or ``tilt`` (the angle
+        in [0, pi] rad between the roll axis and straight down, both signs of theta3). Up to four
+        solutions (eight for ``tilt``), filtered by the joint limits; ``tol`` (m); the result's
+        ``residual`` has the axes x, y, z (m). Returns an :class:`armlab.ik.IkResult`."""
+        return _ik._solve_position(self, position, theta4=theta4, theta3=theta3, tilt=tilt, tol=tol)
 
 
 # ----------------------------------------------------------------------------------------------------

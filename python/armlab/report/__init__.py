@@ -999,15 +999,13 @@ def _report_reduced() -> tuple[Any, Any]:
 
 
 def _check_robot(robot: Any) -> None:
-    from armlab import ik as _ik
-
     fam = robot.ik_family
     if robot.n != 4 or robot.dh is None or fam is None or not robot.has_inertia:
         raise ArgumentError(
             f"{robot.name}: the report redoes the PRRR design report, so it needs a PRRR-family arm "
             "(4 joints: slide, turn about the slide, two revolute joints; a DH table and inertial "
             f"parameters); this robot is {robot!r}"
-            + ("" if fam is not None else f" ({_ik.why_not(robot)})")
+            + ("" if fam is not None else f" ({robot.ik_family_reason})")
         )
 
 
