@@ -3,8 +3,12 @@ Pinocchio, MuJoCo, SymPy); the helpers that translate armlab models for them liv
 
 from __future__ import annotations
 
+import ast
+import inspect
+import re
 import sys
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -22,3 +26,66 @@ def root() -> Path:
 @pytest.fixture
 def rng() -> np.random.Generator:
     return np.random.default_rng(20261214)
+
+
+# ----------------------------------------------------------------------------------------------------
+# markers for `make test-fast`: tests that drive another engine, a browser or a Dask cluster are marked
+# from what their code (and the fixtures they use) refers to, so that no test file has to remember it.
+
+_NEEDS = {
+    "peers": re.compile(
+        r"oracle|pinocchio|\bpin\.|\bimport pin\b|mujoco|\brtb\b|roboticstoolbox|crocoddyl|toppra"
+    ),
+    "browser": re.compile(r"playwright|chromium|headless"),
+    "cluster": re.compile(r"LocalCluster|\bdask\b|DaskRunner|distributed|--dask"),
+}
+_module_peer_names: dict[str, dict[str, set[str]]] = {}
+
+
+def _names_imported_from(module: Any) -> dict[str, set[str]]:
+    """For each marker, the names a test module imports at its top from modules that need it."""
+    key = module.__name__
+    if key not in _module_peer_names:
+        found: dict[str, set[str]] = {m: set() for m in _NEEDS}
+        try:
+            tree = ast.parse(inspect.getsource(module))
+        except (OSError, TypeError, SyntaxError):
+            tree = ast.Module(body=[], type_ignores=[])
+        for node in tree.body:
+            if isinstance(node, (ast.Import, ast.ImportFrom)):
+                source = node.module if isinstance(node, ast.ImportFrom) else ""
+                for alias in node.names:
+                    full = f"{source or ''}.{alias.name}"
+                    for marker, pattern in _NEEDS.items():
+                        if pattern.search(full):
+                            found[marker].add((alias.asname or alias.name).split(".")[0])
+        _module_peer_names[key] = found
+    return _module_peer_names[key]
+
+
+def _source(obj: Any) -> str:
+    try:
+        return inspect.getsource(obj)
+    except (OSError, TypeError):
+        return ""
+
+
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    for item in items:
+        fn = getattr(item, "function", None)
+        if fn is None:
+            continue
+        text = _source(fn)
+        info = getattr(item, "_fixtureinfo", None)
+        for defs in (info.name2fixturedefs.values() if info else ()):
+            for d in defs:
+                if "site-packages" not in (inspect.getsourcefile(d.func) or ""):
+                    text += _source(d.func)
+        callspec = getattr(item, "callspec", None)
+        if callspec is not None:
+            text += repr(callspec.params)
+        imported = _names_imported_from(item.module)
+        for marker, pattern in _NEEDS.items():
+            names = imported[marker]
+            if pattern.search(text) or any(re.search(rf"\b{re.escape(n)}\b", text) for n in names):
+                item.add_marker(getattr(pytest.mark, marker))

@@ -87,8 +87,12 @@ def check() -> list[str]:
     out = []
     for path in sorted(PKG.rglob("*.py")):
         text = path.read_text()
-        tree = ast.parse(text, str(path))
         rel = path.relative_to(PKG.parents[1])
+        try:
+            tree = ast.parse(text, str(path))
+        except SyntaxError as e:
+            out.append(f"{rel}:{e.lineno}: does not parse: {e.msg}")
+            continue
         out += root_imports(path, rel, tree) + sizes(rel, text, tree)
     return out
 

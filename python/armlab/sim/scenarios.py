@@ -145,43 +145,52 @@ def pick_and_place(
     )
     ctrl = controller or ComputedTorque.from_bandwidth(20.0, 1.0)
     loaded = robot.with_payload(payload_mass)
-    k = float(duration_scale)
-    if not k > 0:
+    if not float(duration_scale) > 0:
         raise ArgumentError(f"duration_scale: expected a value > 0, got {duration_scale}")
 
+    plan = _pick_and_place_plan(robot, loaded, pick_p, place_p, up, start, float(duration_scale))
+    return _run_phases(robot, loaded, plan, start, ctrl, dt, effort_limits)
+
+
+def _pick_and_place_plan(
+    robot: Any,
+    loaded: Any,
+    pick_p: np.ndarray,
+    place_p: np.ndarray,
+    up: np.ndarray,
+    start: np.ndarray,
+    k: float,
+) -> list[tuple[str, Any, Any, float]]:
+    """The phases of :func:`pick_and_place`: ``(name, model, reference from the start state, s)``."""
     q_above_pick = solve_position(robot, pick_p + up, start)
     q_pick = solve_position(robot, pick_p, q_above_pick)
     q_above_place = solve_position(robot, place_p + up, q_pick)
-    plan = [
+
+    def line(a: np.ndarray, b: np.ndarray):
+        return lambda q: cartesian_line(robot, a, b, q, duration=1.0 * k)
+
+    return [
         ("approach", robot, lambda q: Quintic(q, q_above_pick, 0.0, 1.5 * k), 1.5 * k + 0.2),
-        (
-            "descend",
-            robot,
-            lambda q: cartesian_line(robot, pick_p + up, pick_p, q, duration=1.0 * k),
-            1.0 * k + 0.2,
-        ),
+        ("descend", robot, line(pick_p + up, pick_p), 1.0 * k + 0.2),
         ("grasp", robot, lambda q: Constant(q_pick), 0.3 * k),
-        (
-            "lift",
-            loaded,
-            lambda q: cartesian_line(robot, pick_p, pick_p + up, q, duration=1.0 * k),
-            1.0 * k + 0.2,
-        ),
+        ("lift", loaded, line(pick_p, pick_p + up), 1.0 * k + 0.2),
         ("transfer", loaded, lambda q: Quintic(q, q_above_place, 0.0, 2.0 * k), 2.0 * k + 0.2),
-        (
-            "place",
-            loaded,
-            lambda q: cartesian_line(robot, place_p + up, place_p, q, duration=1.0 * k),
-            1.0 * k + 0.2,
-        ),
+        ("place", loaded, line(place_p + up, place_p), 1.0 * k + 0.2),
         ("release", loaded, lambda q: Constant(q), 0.3 * k),
-        (
-            "retreat",
-            robot,
-            lambda q: cartesian_line(robot, place_p, place_p + up, q, duration=1.0 * k),
-            1.0 * k + 0.2,
-        ),
+        ("retreat", robot, line(place_p, place_p + up), 1.0 * k + 0.2),
     ]
+
+
+def _run_phases(
+    robot: Any,
+    loaded: Any,
+    plan: list[tuple[str, Any, Any, float]],
+    start: np.ndarray,
+    ctrl: Controller,
+    dt: float,
+    effort_limits: bool,
+) -> ScenarioRun:
+    """Simulates each phase of ``plan`` from where the last one ended, and joins them."""
     parts: list[Trajectory] = []
     phases: list[Phase] = []
     q, qd, t = start.copy(), np.zeros(robot.n), 0.0
