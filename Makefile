@@ -1,4 +1,4 @@
-# armlab: `make demo` runs the flagship workflow, `make test` runs every test.
+# armlab: `make demo` runs the flagship workflow, `make test` runs every test, `make test-fast` the quick ones.
 # Each target creates .venv (Python 3.10+; python3.11 preferred) and builds what it needs; a second run
 # reuses what is built.
 
@@ -9,7 +9,7 @@ export PYO3_PYTHON := $(abspath $(BIN)/python)
 RUST_SRC := Cargo.toml $(wildcard Cargo.lock) $(shell find crates -name '*.rs' -o -name Cargo.toml)
 PY_DIRS := $(wildcard python tests bench examples)
 
-.PHONY: all build demo test test-rust test-python bench lint fmt clean
+.PHONY: all build demo test test-fast test-rust test-python bench lint fmt clean
 
 all: build
 
@@ -37,6 +37,11 @@ test-rust:
 
 test-python: build
 	$(BIN)/python -m pytest -q
+
+# The edit-test loop: every Python test that needs no peer engine, browser or Dask cluster (the markers
+# are set in tests/conftest.py). `make test` still runs everything.
+test-fast: build
+	$(BIN)/python -m pytest -q -m "not slow and not peers and not browser and not cluster"
 
 bench: build
 	$(BIN)/python bench/run.py
