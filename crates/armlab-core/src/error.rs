@@ -3,7 +3,9 @@
 use thiserror::Error;
 
 /// Everything that can go wrong in the core. Each variant carries what a user needs to fix the input.
-#[non_exhaustive]
+///
+/// Not `#[non_exhaustive]`: the bindings map it to Python exceptions in one `match` without a
+/// catch-all arm, so a new variant does not compile until it is given its Python class.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum Error {
     /// An input has the wrong length or shape.

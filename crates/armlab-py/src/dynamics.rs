@@ -1,442 +1,328 @@
-//! Python entry points of the core's dynamics module (conversions and error mapping only).
+//! Python entry points of the core's dynamics, as methods of `armlab._core.Model` (bound onto
+//! `armlab.Robot`), each written by [`model_method!`]. Their docstrings are the user
+//! documentation: the equation, units and shapes, `out=`, the source and a worked example.
 //!
-//! Each is a method of the compiled model (`armlab._core.Model`) taking joint values of shape
-//! `(n,)` or `(N, n)` (any array-like; see [`crate::joint_values_held`]). A single state is computed
-//! with the model's own workspace; a batch runs in parallel with the GIL released. The result has
-//! shape `(n,)`, `(n, n)` or a float for one state and `(N, n)`, `(N, n, n)` or `(N,)` for a batch.
+//! The equation of motion throughout is
+//! `tau = M(q) qdd + C(q, qd) qd + g(q) + tau_f(qd) - J(q)^T f_tool` (see `armlab_core::dynamics`).
 
 use armlab_core::batch;
 use armlab_core::dynamics as dy;
-use armlab_core::{Data, Model};
-use numpy::{PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
-use pyo3::prelude::*;
 
-use crate::{fill, guard, joint_values_held, raise, JointValues, PyModel};
+use crate::arrays::Per;
+use crate::method::model_method;
 
-static AS_F64: pyo3::sync::PyOnceLock<Py<PyAny>> = pyo3::sync::PyOnceLock::new();
-
-/// The common number of rows of joint-value inputs (`None` for single states).
-fn rows_of(inputs: &[(&str, &JointValues<'_>)]) -> PyResult<Option<usize>> {
-    let first = inputs[0].1.rows;
-    for (what, x) in &inputs[1..] {
-        if x.rows != first {
-            let show = |r: Option<usize>| match r {
-                None => "a single state".to_string(),
-                Some(r) => format!("{r} rows"),
-            };
-            return Err(raise(
-                "ShapeError",
-                format!(
-                    "{} and {what}: expected the same number of rows, got {} and {}",
-                    inputs[0].0,
-                    show(first),
-                    show(x.rows)
-                ),
-            ));
-        }
-    }
-    Ok(first)
-}
-
-/// An optional tool wrench `[f; n]`: shape (6,), or (N, 6) for a batch of N states.
-fn wrench<'py>(
-    py: Python<'py>,
-    obj: Option<&Bound<'py, PyAny>>,
-    rows: Option<usize>,
-) -> PyResult<Option<numpy::PyReadonlyArrayDyn<'py, f64>>> {
-    let Some(obj) = obj.filter(|o| !o.is_none()) else {
-        return Ok(None);
-    };
-    let f = AS_F64.get_or_try_init(py, || -> PyResult<Py<PyAny>> {
-        Ok(py.import("armlab._arrays")?.getattr("as_f64")?.unbind())
-    })?;
-    let arr = f
-        .bind(py)
-        .call1((obj, "f_tool"))?
-        .cast_into::<PyArrayDyn<f64>>()
-        .map_err(|_| raise("ShapeError", "f_tool: expected a float64 array".to_string()))?;
-    let shape = arr.shape().to_vec();
-    let ok = match (shape.as_slice(), rows) {
-        ([6], _) => true,
-        ([r, 6], Some(rows)) => *r == rows,
-        _ => false,
-    };
-    if !ok {
-        let want = match rows {
-            None => "(6,)".to_string(),
-            Some(r) => format!("(6,) or ({r}, 6)"),
-        };
-        return Err(raise(
-            "ShapeError",
-            format!("f_tool: expected shape {want} ([f; n] in N and N m), got {shape:?}"),
-        ));
-    }
-    let ro = arr.try_readonly().map_err(|_| {
-        raise(
-            "ShapeError",
-            "f_tool: the array is being written elsewhere".into(),
-        )
-    })?;
-    Ok(Some(ro))
-}
-
-/// What one state's result is: a float, `(n,)` or `(n, n)`.
-#[derive(Clone, Copy)]
-enum Per {
-    Scalar,
-    Vector(usize),
-    Matrix(usize),
-}
-
-/// Allocates the result (or takes the caller's `out` array, checked against the expected shape and
-/// the `inputs`; see [`fill`]), then runs `single` with the model's workspace or `batch` without the
-/// GIL. The core's algorithms fill their whole output on success.
-#[allow(clippy::too_many_arguments)]
-fn run<'py>(
-    py: Python<'py>,
-    model: &PyModel,
-    rows: Option<usize>,
-    per: Per,
-    out: Option<&Bound<'py, PyAny>>,
-    inputs: &[&[f64]],
-    single: impl FnOnce(&Model, &mut Data, &mut [f64]) -> armlab_core::Result<()>,
-    batch: impl FnOnce(&Model, &mut [f64]) -> armlab_core::Result<()> + Send,
-) -> PyResult<Bound<'py, PyAny>> {
-    let (buf, shape): ([usize; 3], usize) = match (rows, per) {
-        (None, Per::Scalar) => {
-            if out.is_some_and(|o| !o.is_none()) {
-                return Err(raise(
-                    "ShapeError",
-                    "out: not supported for a single state's scalar result".to_string(),
-                ));
-            }
-            let mut o = [0.0];
-            model.with_data(|m, d| single(m, d, &mut o))?;
-            return Ok(o[0].into_pyobject(py)?.into_any());
-        }
-        (None, Per::Vector(n)) => ([n, 0, 0], 1),
-        (None, Per::Matrix(n)) => ([n, n, 0], 2),
-        (Some(r), Per::Scalar) => ([r, 0, 0], 1),
-        (Some(r), Per::Vector(n)) => ([r, n, 0], 2),
-        (Some(r), Per::Matrix(n)) => ([r, n, n], 3),
-    };
-    fill(py, &buf[..shape], out, inputs, |o| match rows {
-        None => model.with_data(|m, d| single(m, d, o)),
-        Some(_) => {
-            let m = &model.model;
-            py.detach(|| guard(|| batch(m, o)))
-        }
-    })
-}
-
-#[pymethods]
-impl PyModel {
-    /// Inverse dynamics (RNEA): tau (n,) or (N, n) for q, qd, qdd of shape (n,) or (N, n); f_tool
-    /// (6,) or (N, 6) is the wrench [f; n] the environment applies to the tool point, base axes.
-    /// With `friction` (the default) tau includes the joints' friction and rotor armature; without, it
-    /// is the rigid-body torque alone.
+model_method! {
+    /// Inverse dynamics by the recursive Newton-Euler algorithm: the joint torques for a motion.
+    ///
+    /// tau = M(q) q̈ + C(q, q̇) q̇ + g(q) - J(q)^T f_tool + armature q̈ + friction(q̇), the last two
+    /// the drives' reflected rotor inertia and joint friction (zero unless the model sets them);
+    /// friction=False gives the rigid-body torque alone.
+    /// Source: Featherstone, Rigid Body Dynamics Algorithms (2008), Table 5.1.
+    ///
+    /// Arguments:
+    ///   q: joint values (m, rad), shape (n,), or (N, n) for a batch of N states (run in parallel
+    ///     with the GIL released).
+    ///   qd: joint rates (m/s, rad/s), the same shape.
+    ///   qdd: joint accelerations (m/s^2, rad/s^2), the same shape.
+    ///   f_tool: optionally, the wrench [f; n] (N, N m) that the environment applies to the tool
+    ///     point P, in base axes with the moment about P, shape (6,) (every state) or (N, 6); J is
+    ///     the base Jacobian of P (jacobian, linear rows first).
+    ///   friction: include the drives' friction and rotor armature (default True).
+    ///   out: optionally, a float64 C-contiguous array of the result's shape to write into and
+    ///     return instead of a new one (for example one buffer reused across the calls of a loop);
+    ///     it must not share memory with an input.
+    ///
+    /// Returns: tau (N m for revolute, N for prismatic joints), shape (n,), or (N, n).
+    ///
+    /// Example (at rest the torque is the gravity torque):
+    ///
+    /// >>> import armlab, numpy as np
+    /// >>> robot = armlab.load("prrr")
+    /// >>> q = robot.pose("home")
+    /// >>> tau = robot.rnea(q, np.zeros(4), np.zeros(4))
+    /// >>> bool(np.allclose(tau, robot.gravity(q)))
+    /// True
+    /// >>> robot.rnea(np.zeros((3, 4)), np.zeros((3, 4)), np.ones((3, 4))).shape
+    /// (3, 4)
     #[pyo3(signature = (q, qd, qdd, f_tool = None, *, friction = true, out = None))]
-    #[allow(clippy::too_many_arguments)]
-    fn rnea<'py>(
-        &self,
-        py: Python<'py>,
-        q: &Bound<'py, PyAny>,
-        qd: &Bound<'py, PyAny>,
-        qdd: &Bound<'py, PyAny>,
-        f_tool: Option<&Bound<'py, PyAny>>,
-        friction: bool,
-        out: Option<&Bound<'py, PyAny>>,
-    ) -> PyResult<Bound<'py, PyAny>> {
-        let pm = self;
-        let n = pm.model.n();
-        let (q, qd, qdd) = (
-            joint_values_held(py, q, n, "q")?,
-            joint_values_held(py, qd, n, "qd")?,
-            joint_values_held(py, qdd, n, "qdd")?,
-        );
-        let rows = rows_of(&[("q", &q), ("qd", &qd), ("qdd", &qdd)])?;
-        let w = wrench(py, f_tool, rows)?;
-        let (qs, qds, qdds) = (q.slice(), qd.slice(), qdd.slice());
-        let ws = w.as_ref().map(|a| a.as_slice()).transpose()?;
-        run(
-            py,
-            pm,
-            rows,
-            Per::Vector(n),
-            out,
-            &[qs, qds, qdds],
-            |m, d, o| {
-                if friction {
-                    dy::rnea(m, d, qs, qds, qdds, ws, o)
-                } else {
-                    dy::rnea_rigid(m, d, qs, qds, qdds, ws, o)
-                }
-            },
-            |m, o| batch::rnea_batch_with(m, qs, qds, qdds, ws, o, friction),
-        )
-    }
+    fn rnea(q, qd, qdd) wrench f_tool options(friction: bool) -> |n| Per::vector(n);
+    one |m, d, o| if friction {
+        dy::rnea(m, d, q, qd, qdd, f_tool, o)
+    } else {
+        dy::rnea_rigid(m, d, q, qd, qdd, f_tool, o)
+    };
+    many |m, o| batch::rnea_batch_with(m, q, qd, qdd, f_tool, o, friction)
+}
 
-    /// Forward dynamics (ABA): qdd (n,) or (N, n) for q, qd, tau; f_tool as in `rnea`.
+model_method! {
+    /// Forward dynamics by the articulated-body algorithm: the joint accelerations under torques.
+    ///
+    /// q̈ = M(q)^-1 (tau - C(q, q̇) q̇ - g(q) - friction(q̇) + J(q)^T f_tool), with the rotors'
+    /// armature in M, in O(n) without forming or inverting M, so that
+    /// rnea(q, qd, forward_dynamics(q, qd, tau)) = tau.
+    /// Source: Featherstone, Rigid Body Dynamics Algorithms (2008), Table 7.1 (drives: sec. 7.3).
+    ///
+    /// Arguments:
+    ///   q: joint values (m, rad), shape (n,), or (N, n) for a batch.
+    ///   qd: joint rates (m/s, rad/s), the same shape.
+    ///   tau: joint torques and forces (N m, N), the same shape.
+    ///   f_tool: optionally, the tool wrench [f; n] (N, N m), shape (6,) or (N, 6), as in rnea.
+    ///   out: optionally, a float64 C-contiguous array of the result's shape to write into and
+    ///     return instead of a new one; it must not share memory with an input.
+    ///
+    /// Returns: q̈ (m/s^2, rad/s^2), shape (n,), or (N, n).
+    ///
+    /// Example (the inverse of rnea):
+    ///
+    /// >>> import armlab, numpy as np
+    /// >>> robot = armlab.load("prrr")
+    /// >>> q, qd = robot.pose("home"), np.array([0.1, 0.2, -0.3, 0.4])
+    /// >>> tau = np.array([5.0, 1.0, -0.5, 0.2])
+    /// >>> qdd = robot.forward_dynamics(q, qd, tau)
+    /// >>> bool(np.allclose(robot.rnea(q, qd, qdd), tau))
+    /// True
     #[pyo3(signature = (q, qd, tau, f_tool = None, *, out = None))]
-    fn forward_dynamics<'py>(
-        &self,
-        py: Python<'py>,
-        q: &Bound<'py, PyAny>,
-        qd: &Bound<'py, PyAny>,
-        tau: &Bound<'py, PyAny>,
-        f_tool: Option<&Bound<'py, PyAny>>,
-        out: Option<&Bound<'py, PyAny>>,
-    ) -> PyResult<Bound<'py, PyAny>> {
-        let pm = self;
-        let n = pm.model.n();
-        let (q, qd, tau) = (
-            joint_values_held(py, q, n, "q")?,
-            joint_values_held(py, qd, n, "qd")?,
-            joint_values_held(py, tau, n, "tau")?,
-        );
-        let rows = rows_of(&[("q", &q), ("qd", &qd), ("tau", &tau)])?;
-        let w = wrench(py, f_tool, rows)?;
-        let (qs, qds, taus) = (q.slice(), qd.slice(), tau.slice());
-        let ws = w.as_ref().map(|a| a.as_slice()).transpose()?;
-        run(
-            py,
-            pm,
-            rows,
-            Per::Vector(n),
-            out,
-            &[qs, qds, taus],
-            |m, d, o| dy::aba(m, d, qs, qds, taus, ws, o),
-            |m, o| batch::aba_batch(m, qs, qds, taus, ws, o),
-        )
-    }
+    fn forward_dynamics(q, qd, tau) wrench f_tool -> |n| Per::vector(n);
+    one |m, d, o| dy::aba(m, d, q, qd, tau, f_tool, o);
+    many |m, o| batch::aba_batch(m, q, qd, tau, f_tool, o)
+}
 
-    /// Forward dynamics by the CRBA and a Cholesky solve (one state only): qdd (n,). An independent
-    /// route to the same result as `forward_dynamics`.
+model_method! {
+    /// Forward dynamics through the mass matrix: q̈ solved from M(q) q̈ = tau - b (one state).
+    ///
+    /// b = C(q, q̇) q̇ + g(q) + friction(q̇) - J(q)^T f_tool from the RNEA (Featherstone 2008,
+    /// Table 5.1), M from the CRBA (Table 6.2), solved with its Cholesky factor (Golub and Van Loan
+    /// 2013, sec. 4.2), never M^-1 itself: an independent route to forward_dynamics' result.
+    ///
+    /// Arguments:
+    ///   q: joint values (m, rad), shape (n,) (one state only).
+    ///   qd: joint rates (m/s, rad/s), shape (n,).
+    ///   tau: joint torques and forces (N m, N), shape (n,).
+    ///   f_tool: optionally, the tool wrench [f; n] (N, N m), shape (6,), as in rnea.
+    ///   out: optionally, a float64 C-contiguous array of shape (n,) to write into and return
+    ///     instead of a new one; it must not share memory with an input.
+    ///
+    /// Returns: q̈ (m/s^2, rad/s^2), shape (n,).
+    ///
+    /// Example (the same as the articulated-body algorithm):
+    ///
+    /// >>> import armlab, numpy as np
+    /// >>> robot = armlab.load("prrr")
+    /// >>> q, qd = robot.pose("home"), np.array([0.1, 0.2, -0.3, 0.4])
+    /// >>> tau = np.array([5.0, 1.0, -0.5, 0.2])
+    /// >>> qdd = robot._core.forward_dynamics_crba(q, qd, tau)
+    /// >>> bool(np.allclose(qdd, robot.forward_dynamics(q, qd, tau)))
+    /// True
     #[pyo3(signature = (q, qd, tau, f_tool = None, *, out = None))]
-    fn forward_dynamics_crba<'py>(
-        &self,
-        py: Python<'py>,
-        q: &Bound<'py, PyAny>,
-        qd: &Bound<'py, PyAny>,
-        tau: &Bound<'py, PyAny>,
-        f_tool: Option<&Bound<'py, PyAny>>,
-        out: Option<&Bound<'py, PyAny>>,
-    ) -> PyResult<Bound<'py, PyAny>> {
-        let pm = self;
-        let n = pm.model.n();
-        let (q, qd, tau) = (
-            joint_values_held(py, q, n, "q")?,
-            joint_values_held(py, qd, n, "qd")?,
-            joint_values_held(py, tau, n, "tau")?,
-        );
-        let rows = rows_of(&[("q", &q), ("qd", &qd), ("tau", &tau)])?;
-        if rows.is_some() {
-            return Err(raise(
-                "ShapeError",
-                format!("forward_dynamics_crba: expected one state of shape ({n},)"),
-            ));
-        }
-        let w = wrench(py, f_tool, rows)?;
-        let (qs, qds, taus) = (q.slice(), qd.slice(), tau.slice());
-        let ws = w.as_ref().map(|a| a.as_slice()).transpose()?;
-        run(
-            py,
-            pm,
-            rows,
-            Per::Vector(n),
-            out,
-            &[qs, qds, taus],
-            |m, d, o| dy::forward_dynamics_crba(m, d, qs, qds, taus, ws, o),
-            |_, _| Ok(()),
-        )
-    }
+    fn forward_dynamics_crba(q, qd, tau) wrench f_tool -> |n| Per::vector(n);
+    one |m, d, o| dy::forward_dynamics_crba(m, d, q, qd, tau, f_tool, o);
+    many none
+}
 
-    /// Mass matrix M(q) (CRBA): (n, n) or (N, n, n).
+model_method! {
+    /// Joint-space mass matrix M(q) by the composite-rigid-body algorithm.
+    ///
+    /// M(q) = sum_k J_k^T I_k J_k over the bodies (J_k the body Jacobian, I_k the spatial inertia),
+    /// plus the rotors' reflected inertia (armature) on the diagonal: symmetric positive definite,
+    /// with (1/2) q̇^T M q̇ the kinetic energy.
+    /// Source: Featherstone, Rigid Body Dynamics Algorithms (2008), Table 6.2 (there called H).
+    ///
+    /// Arguments:
+    ///   q: joint values (m, rad), shape (n,), or (N, n) for a batch.
+    ///   out: optionally, a float64 C-contiguous array of the result's shape to write into and
+    ///     return instead of a new one; it must not share memory with q.
+    ///
+    /// Returns: M, shape (n, n), or (N, n, n); kg, kg m or kg m^2 by joint pair.
+    ///
+    /// Example (column j is the torque of a unit acceleration of joint j, gravity removed):
+    ///
+    /// >>> import armlab, numpy as np
+    /// >>> robot = armlab.load("prrr")
+    /// >>> q, e1 = robot.pose("home"), np.array([0.0, 1.0, 0.0, 0.0])
+    /// >>> M = robot.mass_matrix(q)
+    /// >>> bool(np.allclose(M, M.T)), bool(np.all(np.linalg.eigvalsh(M) > 0))
+    /// (True, True)
+    /// >>> bool(np.allclose(M[:, 1], robot.rnea(q, np.zeros(4), e1) - robot.gravity(q)))
+    /// True
     #[pyo3(signature = (q, *, out = None))]
-    fn mass_matrix<'py>(
-        &self,
-        py: Python<'py>,
-        q: &Bound<'py, PyAny>,
-        out: Option<&Bound<'py, PyAny>>,
-    ) -> PyResult<Bound<'py, PyAny>> {
-        let pm = self;
-        let n = pm.model.n();
-        let q = joint_values_held(py, q, n, "q")?;
-        let qs = q.slice();
-        run(
-            py,
-            pm,
-            q.rows,
-            Per::Matrix(n),
-            out,
-            &[qs],
-            |m, d, o| dy::mass_matrix(m, d, qs, o),
-            |m, o| batch::mass_matrix_batch(m, qs, o),
-        )
-    }
+    fn mass_matrix(q) -> |n| Per::matrix(n, n);
+    one |m, d, o| dy::mass_matrix(m, d, q, o);
+    many |m, o| batch::mass_matrix_batch(m, q, o)
+}
 
-    /// Inverse mass matrix M(q)^-1 (Cholesky): (n, n) or (N, n, n).
+model_method! {
+    /// The inverse mass matrix M(q)^-1, by a Cholesky factorisation M = L L^T.
+    ///
+    /// M from the CRBA (Featherstone 2008, Table 6.2), then L and M^-1 = L^-T L^-1 (Golub and Van
+    /// Loan, Matrix Computations, 2013, sec. 4.2). For accelerations use forward_dynamics instead.
+    ///
+    /// Arguments:
+    ///   q: joint values (m, rad), shape (n,), or (N, n) for a batch.
+    ///   out: optionally, a float64 C-contiguous array of the result's shape to write into and
+    ///     return instead of a new one; it must not share memory with q.
+    ///
+    /// Returns: M^-1, shape (n, n), or (N, n, n); the inverse units of mass_matrix.
+    ///
+    /// Example:
+    ///
+    /// >>> import armlab, numpy as np
+    /// >>> robot = armlab.load("prrr")
+    /// >>> q = robot.pose("home")
+    /// >>> bool(np.allclose(robot.inverse_mass_matrix(q) @ robot.mass_matrix(q), np.eye(4)))
+    /// True
     #[pyo3(signature = (q, *, out = None))]
-    fn inverse_mass_matrix<'py>(
-        &self,
-        py: Python<'py>,
-        q: &Bound<'py, PyAny>,
-        out: Option<&Bound<'py, PyAny>>,
-    ) -> PyResult<Bound<'py, PyAny>> {
-        let pm = self;
-        let n = pm.model.n();
-        let q = joint_values_held(py, q, n, "q")?;
-        let qs = q.slice();
-        run(
-            py,
-            pm,
-            q.rows,
-            Per::Matrix(n),
-            out,
-            &[qs],
-            |m, d, o| dy::inverse_mass_matrix(m, d, qs, o),
-            |m, o| batch::inverse_mass_matrix_batch(m, qs, o),
-        )
-    }
+    fn inverse_mass_matrix(q) -> |n| Per::matrix(n, n);
+    one |m, d, o| dy::inverse_mass_matrix(m, d, q, o);
+    many |m, o| batch::inverse_mass_matrix_batch(m, q, o)
+}
 
-    /// Christoffel-consistent Coriolis matrix C(q, qd): (n, n) or (N, n, n).
+model_method! {
+    /// The Coriolis matrix C(q, q̇), consistent with the Christoffel symbols of M.
+    ///
+    /// C_ij = sum_k Γ_ijk q̇_k with Γ_ijk = (1/2)(∂M_ij/∂q_k + ∂M_ik/∂q_j - ∂M_jk/∂q_i), so that
+    /// C q̇ is the Coriolis and centrifugal torque and Ṁ - 2C is skew-symmetric; computed in O(n^2)
+    /// from the bodies' Coriolis factors. Source: Echeandia and Wensing, J. Comput. Nonlinear
+    /// Dynam. 16(9), 2021 (arXiv:2010.01033).
+    ///
+    /// Arguments:
+    ///   q: joint values (m, rad), shape (n,), or (N, n) for a batch.
+    ///   qd: joint rates (m/s, rad/s), the same shape.
+    ///   out: optionally, a float64 C-contiguous array of the result's shape to write into and
+    ///     return instead of a new one; it must not share memory with an input.
+    ///
+    /// Returns: C, shape (n, n), or (N, n, n); N m s or N s per unit rate.
+    ///
+    /// Example (C q̇ is the bias less gravity):
+    ///
+    /// >>> import armlab, numpy as np
+    /// >>> robot = armlab.load("prrr")
+    /// >>> q, qd = robot.pose("home"), np.array([0.1, 0.2, -0.3, 0.4])
+    /// >>> C = robot.coriolis(q, qd)
+    /// >>> bool(np.allclose(C @ qd, robot.bias(q, qd) - robot.gravity(q)))
+    /// True
     #[pyo3(signature = (q, qd, *, out = None))]
-    fn coriolis<'py>(
-        &self,
-        py: Python<'py>,
-        q: &Bound<'py, PyAny>,
-        qd: &Bound<'py, PyAny>,
-        out: Option<&Bound<'py, PyAny>>,
-    ) -> PyResult<Bound<'py, PyAny>> {
-        let pm = self;
-        let n = pm.model.n();
-        let (q, qd) = (
-            joint_values_held(py, q, n, "q")?,
-            joint_values_held(py, qd, n, "qd")?,
-        );
-        let rows = rows_of(&[("q", &q), ("qd", &qd)])?;
-        let (qs, qds) = (q.slice(), qd.slice());
-        run(
-            py,
-            pm,
-            rows,
-            Per::Matrix(n),
-            out,
-            &[qs, qds],
-            |m, d, o| dy::coriolis_matrix(m, d, qs, qds, o),
-            |m, o| batch::coriolis_batch(m, qs, qds, o),
-        )
-    }
+    fn coriolis(q, qd) -> |n| Per::matrix(n, n);
+    one |m, d, o| dy::coriolis_matrix(m, d, q, qd, o);
+    many |m, o| batch::coriolis_batch(m, q, qd, o)
+}
 
-    /// Gravity torque g(q): (n,) or (N, n).
+model_method! {
+    /// The gravity torque g(q): what the joints must apply to hold the arm still.
+    ///
+    /// g(q) = rnea(q, 0, 0) = ∂V/∂q, V the potential energy in the model's gravity field (frame 0,
+    /// default [0, 0, -9.81] m/s^2). Source: Featherstone, Rigid Body Dynamics Algorithms (2008),
+    /// Table 5.1 with q̇ = q̈ = 0 (gravity as the base acceleration a_0 = -a_g).
+    ///
+    /// Arguments:
+    ///   q: joint values (m, rad), shape (n,), or (N, n) for a batch.
+    ///   out: optionally, a float64 C-contiguous array of the result's shape to write into and
+    ///     return instead of a new one; it must not share memory with q.
+    ///
+    /// Returns: g (N m for revolute, N for prismatic joints), shape (n,), or (N, n).
+    ///
+    /// Example (the slope of the potential energy):
+    ///
+    /// >>> import armlab, numpy as np
+    /// >>> robot = armlab.load("prrr")
+    /// >>> q, h = robot.pose("home"), 1e-6
+    /// >>> dV = [(robot.potential_energy(q + h * e) - robot.potential_energy(q - h * e)) / (2 * h)
+    /// ...       for e in np.eye(4)]
+    /// >>> bool(np.allclose(robot.gravity(q), dV, atol=1e-6))
+    /// True
     #[pyo3(signature = (q, *, out = None))]
-    fn gravity<'py>(
-        &self,
-        py: Python<'py>,
-        q: &Bound<'py, PyAny>,
-        out: Option<&Bound<'py, PyAny>>,
-    ) -> PyResult<Bound<'py, PyAny>> {
-        let pm = self;
-        let n = pm.model.n();
-        let q = joint_values_held(py, q, n, "q")?;
-        let qs = q.slice();
-        run(
-            py,
-            pm,
-            q.rows,
-            Per::Vector(n),
-            out,
-            &[qs],
-            |m, d, o| dy::gravity(m, d, qs, o),
-            |m, o| batch::gravity_batch(m, qs, o),
-        )
-    }
+    fn gravity(q) -> |n| Per::vector(n);
+    one |m, d, o| dy::gravity(m, d, q, o);
+    many |m, o| batch::gravity_batch(m, q, o)
+}
 
-    /// Bias C(q, qd) qd + g(q): (n,) or (N, n).
+model_method! {
+    /// The bias torque C(q, q̇) q̇ + g(q): the torque at zero acceleration, without friction.
+    ///
+    /// bias(q, q̇) = rnea(q, q̇, 0, friction=False). Source: Featherstone, Rigid Body Dynamics
+    /// Algorithms (2008), Table 5.1 with q̈ = 0.
+    ///
+    /// Arguments:
+    ///   q: joint values (m, rad), shape (n,), or (N, n) for a batch.
+    ///   qd: joint rates (m/s, rad/s), the same shape.
+    ///   out: optionally, a float64 C-contiguous array of the result's shape to write into and
+    ///     return instead of a new one; it must not share memory with an input.
+    ///
+    /// Returns: the bias (N m, N), shape (n,), or (N, n).
+    ///
+    /// Example:
+    ///
+    /// >>> import armlab, numpy as np
+    /// >>> robot = armlab.load("prrr")
+    /// >>> q, qd = robot.pose("home"), np.array([0.1, 0.2, -0.3, 0.4])
+    /// >>> b = robot.bias(q, qd)
+    /// >>> bool(np.allclose(b, robot.rnea(q, qd, np.zeros(4), friction=False)))
+    /// True
     #[pyo3(signature = (q, qd, *, out = None))]
-    fn bias<'py>(
-        &self,
-        py: Python<'py>,
-        q: &Bound<'py, PyAny>,
-        qd: &Bound<'py, PyAny>,
-        out: Option<&Bound<'py, PyAny>>,
-    ) -> PyResult<Bound<'py, PyAny>> {
-        let pm = self;
-        let n = pm.model.n();
-        let (q, qd) = (
-            joint_values_held(py, q, n, "q")?,
-            joint_values_held(py, qd, n, "qd")?,
-        );
-        let rows = rows_of(&[("q", &q), ("qd", &qd)])?;
-        let (qs, qds) = (q.slice(), qd.slice());
-        run(
-            py,
-            pm,
-            rows,
-            Per::Vector(n),
-            out,
-            &[qs, qds],
-            |m, d, o| dy::bias(m, d, qs, qds, o),
-            |m, o| batch::bias_batch(m, qs, qds, o),
-        )
-    }
+    fn bias(q, qd) -> |n| Per::vector(n);
+    one |m, d, o| dy::bias(m, d, q, qd, o);
+    many |m, o| batch::bias_batch(m, q, qd, o)
+}
 
-    /// Kinetic energy 1/2 qd' M qd (J): a float, or (N,) for a batch.
+model_method! {
+    /// Kinetic energy T = (1/2) q̇^T M(q) q̇ (the rotors' (1/2) armature q̇^2 included).
+    ///
+    /// Summed body by body as (1/2) v_i · I_i v_i, v_i the spatial velocity and I_i the spatial
+    /// inertia of body i. Source: Featherstone, Rigid Body Dynamics Algorithms (2008), sec. 2.13.
+    ///
+    /// Arguments:
+    ///   q: joint values (m, rad), shape (n,), or (N, n) for a batch.
+    ///   qd: joint rates (m/s, rad/s), the same shape.
+    ///   out: for a batch, optionally a float64 array of shape (N,) to write into and return; not
+    ///     accepted for a single state (its result is a float).
+    ///
+    /// Returns: T in J, a float, or shape (N,) for a batch.
+    ///
+    /// Example:
+    ///
+    /// >>> import armlab, numpy as np
+    /// >>> robot = armlab.load("prrr")
+    /// >>> q, qd = robot.pose("home"), np.array([0.1, 0.2, -0.3, 0.4])
+    /// >>> T = robot.kinetic_energy(q, qd)
+    /// >>> isinstance(T, float), bool(np.isclose(T, 0.5 * qd @ robot.mass_matrix(q) @ qd))
+    /// (True, True)
     #[pyo3(signature = (q, qd, *, out = None))]
-    fn kinetic_energy<'py>(
-        &self,
-        py: Python<'py>,
-        q: &Bound<'py, PyAny>,
-        qd: &Bound<'py, PyAny>,
-        out: Option<&Bound<'py, PyAny>>,
-    ) -> PyResult<Bound<'py, PyAny>> {
-        let pm = self;
-        let n = pm.model.n();
-        let (q, qd) = (
-            joint_values_held(py, q, n, "q")?,
-            joint_values_held(py, qd, n, "qd")?,
-        );
-        let rows = rows_of(&[("q", &q), ("qd", &qd)])?;
-        let (qs, qds) = (q.slice(), qd.slice());
-        run(
-            py,
-            pm,
-            rows,
-            Per::Scalar,
-            out,
-            &[qs, qds],
-            |m, d, o| {
-                o[0] = dy::kinetic_energy(m, d, qs, qds)?;
-                Ok(())
-            },
-            |m, o| batch::kinetic_energy_batch(m, qs, qds, o),
-        )
-    }
+    fn kinetic_energy(q, qd) -> |_n| Per::scalar();
+    one |m, d, o| {
+        o[0] = dy::kinetic_energy(m, d, q, qd)?;
+        Ok(())
+    };
+    many |m, o| batch::kinetic_energy_batch(m, q, qd, o)
+}
 
-    /// Potential energy -sum m_i g . c_i (J): a float, or (N,) for a batch.
+model_method! {
+    /// Gravitational potential energy V(q) = -sum_i m_i g · c_i(q).
+    ///
+    /// g the model's gravity (frame 0), m_i and c_i(q) the mass and centre of mass (in frame 0) of
+    /// link i, so V is zero for masses at the frame-0 origin and gravity(q) = ∂V/∂q.
+    /// Source: Spong, Hutchinson and Vidyasagar, Robot Modeling and Control (2006), ch. 7.
+    ///
+    /// Arguments:
+    ///   q: joint values (m, rad), shape (n,), or (N, n) for a batch.
+    ///   out: for a batch, optionally a float64 array of shape (N,) to write into and return; not
+    ///     accepted for a single state (its result is a float).
+    ///
+    /// Returns: V in J, a float, or shape (N,) for a batch.
+    ///
+    /// Example (raising the prismatic first joint by 0.1 m raises the whole arm):
+    ///
+    /// >>> import armlab, numpy as np
+    /// >>> robot = armlab.load("prrr")
+    /// >>> q = robot.pose("home")
+    /// >>> dV = robot.potential_energy(q + [0.1, 0, 0, 0]) - robot.potential_energy(q)
+    /// >>> bool(np.isclose(dV, 0.1 * robot.gravity(q)[0]))
+    /// True
+    /// >>> robot.potential_energy(np.zeros((2, 4))).shape
+    /// (2,)
     #[pyo3(signature = (q, *, out = None))]
-    fn potential_energy<'py>(
-        &self,
-        py: Python<'py>,
-        q: &Bound<'py, PyAny>,
-        out: Option<&Bound<'py, PyAny>>,
-    ) -> PyResult<Bound<'py, PyAny>> {
-        let pm = self;
-        let n = pm.model.n();
-        let q = joint_values_held(py, q, n, "q")?;
-        let qs = q.slice();
-        run(
-            py,
-            pm,
-            q.rows,
-            Per::Scalar,
-            out,
-            &[qs],
-            |m, d, o| {
-                o[0] = dy::potential_energy(m, d, qs)?;
-                Ok(())
-            },
-            |m, o| batch::potential_energy_batch(m, qs, o),
-        )
-    }
+    fn potential_energy(q) -> |_n| Per::scalar();
+    one |m, d, o| {
+        o[0] = dy::potential_energy(m, d, q)?;
+        Ok(())
+    };
+    many |m, o| batch::potential_energy_batch(m, q, o)
 }
