@@ -7,7 +7,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 export PYO3_PYTHON := $(abspath $(BIN)/python)
 RUST_SRC := Cargo.toml $(wildcard Cargo.lock) $(shell find crates -name '*.rs' -o -name Cargo.toml)
-PY_DIRS := $(wildcard python tests bench examples)
+PY_DIRS := $(wildcard python tests bench examples tools)
 
 .PHONY: all build demo test test-fast test-rust test-python bench lint fmt clean
 
