@@ -86,7 +86,7 @@ def inertial_chains(draw, max_joints=7, min_joints=1):
         coms=coms,
         inertias=np.array(inertias),
         tool=tool,
-        gravity=gravity,
+        gravity_vector=gravity,
     )
     seed = draw(st.integers(0, 2**32 - 1))
     return robot, np.random.default_rng(seed)
@@ -349,7 +349,7 @@ def test_rtb_c_rnea_leaks_gravity_in_standard_dh_with_a_first_prismatic_joint():
             ([0, -9.81, 0], True),
             ([-9.81, 0, 0], True),
         ):
-            robot = armlab.Robot.from_dh(rows, "standard", gravity=gravity, **kw)
+            robot = armlab.Robot.from_dh(rows, "standard", gravity_vector=gravity, **kw)
             ref = rtb_dynamics(robot)
             assert relative_error(ref.rne_python(q, z, z), robot.gravity(q)) <= 1e-12
             err = relative_error(ref.rne(q, z, z), robot.gravity(q))

@@ -40,7 +40,7 @@ def with_drives(robot, **drive):
         links=robot.links,
         tool=robot.tool,
         base=robot.base,
-        gravity=robot.gravity_vector,
+        gravity_vector=robot.gravity_vector,
     )
 
 

@@ -152,7 +152,7 @@ def inertial_chains(draw, max_joints=6, clear_of_mujoco_snapping=False):
         inertias=inertias,
         tool=tool,
         base=base,
-        gravity=gravity,
+        gravity_vector=gravity,
     )
     q = np.array([draw(st.floats(-3.0, 3.0)) for _ in range(n)])
     return robot, q

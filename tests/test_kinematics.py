@@ -105,7 +105,7 @@ def test_jacobian_dot_equals_finite_difference(chain, seed):
         fd = (robot.jacobian(q + h * qd, frame) @ qd - robot.jacobian(q - h * qd, frame) @ qd) / (
             2 * h
         )
-        np.testing.assert_allclose(robot.jacobian_dot(q, qd, frame), fd, rtol=1e-6, atol=1e-6)
+        np.testing.assert_allclose(robot.jacobian_dot_qd(q, qd, frame), fd, rtol=1e-6, atol=1e-6)
 
 
 @settings(max_examples=50, deadline=None)
@@ -144,7 +144,7 @@ def test_inputs_are_not_mutated():
     robot = armlab.load("prrr")
     q = np.array([0.1, 0.2, -0.3, 0.4])
     before = q.copy()
-    robot.fk(q), robot.jacobian(q), robot.fk_all(q), robot.jacobian_dot(q, q)
+    robot.fk(q), robot.jacobian(q), robot.fk_all(q), robot.jacobian_dot_qd(q, q)
     np.testing.assert_array_equal(q, before)
 
 

@@ -297,7 +297,7 @@ def test_robot_is_not_mutable_through_its_arrays():
     home = r.pose("home")
     home[0] = 99.0
     assert r.pose("home")[0] != 99.0
-    with pytest.raises(KeyError, match="did you mean 'home'"):
+    with pytest.raises(armlab.ModelError, match=r"no pose named .hom. \(did you mean 'home'\?\)"):
         r.pose("hom")
 
 

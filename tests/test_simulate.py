@@ -24,7 +24,9 @@ def test_energy_is_conserved_without_control(gravity):
     less than 1e-8 of the energy scale (measured drift is printed on failure)."""
     robot = armlab.load("prrr")
     if not gravity:
-        robot = armlab.model.robot.Robot(**{**_robot_kwargs(robot), "gravity": [0.0, 0.0, 0.0]})
+        robot = armlab.model.robot.Robot(
+            **{**_robot_kwargs(robot), "gravity_vector": [0.0, 0.0, 0.0]}
+        )
     zero = armlab.PD(np.zeros(4), np.zeros(4))
     q0 = np.array([0.3, 0.2, -0.6, 0.4])
     qd0 = np.array([0.1, 1.0, -0.8, 2.0])
@@ -54,7 +56,7 @@ def _robot_kwargs(robot):
         links=robot.links,
         tool=robot.tool,
         base=robot.base,
-        gravity=robot.gravity_vector,
+        gravity_vector=robot.gravity_vector,
         poses=robot.poses,
         gains=robot.gains,
     )
@@ -71,7 +73,7 @@ def test_single_joint_pd_matches_the_exact_sampled_response():
         masses=[m],
         coms=[[0, 0, 0]],
         inertias=[np.eye(3) * 0.01],
-        gravity=[0, 0, 0],
+        gravity_vector=[0, 0, 0],
     )
     kp, kd, r, h = 400.0, 12.0, 0.2, 1e-3
     traj = armlab.simulate(
@@ -317,7 +319,7 @@ def test_step_metrics_of_a_known_second_order_response():
         masses=[m],
         coms=[[0, 0, 0]],
         inertias=[np.eye(3) * 0.01],
-        gravity=[0, 0, 0],
+        gravity_vector=[0, 0, 0],
     )
     kp, kd = 100.0, 4.0  # wn = 10 rad/s, zeta = 0.2
     traj = armlab.simulate(

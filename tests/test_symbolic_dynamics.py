@@ -89,7 +89,7 @@ def random_robot(seed: int, convention: str, n: int = 3):
         masses=rng.uniform(0.5, 5, n),
         coms=rng.uniform(-0.4, 0.4, (n, 3)),
         inertias=np.array(inertias),
-        gravity=rng.uniform(-10, 10, 3),
+        gravity_vector=rng.uniform(-10, 10, 3),
         tool=armlab.model.robot.pose_matrix(rng.uniform(-0.3, 0.3, 3), rng.uniform(-3, 3, 3)),
     )
 
@@ -115,7 +115,7 @@ def test_planar_2r_closed_form_with_symbols():
         masses=[1.0, 1.0],
         coms=[[0, 0, 0], [0, 0, 0]],
         inertias=np.array([np.eye(3)] * 2),
-        gravity=[0, -9.81, 0],
+        gravity_vector=[0, -9.81, 0],
     )
     syms = {
         "joint[0].a": "l1",

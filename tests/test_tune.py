@@ -41,7 +41,7 @@ def test_objective_is_the_stated_formula_of_the_step_metrics():
         masses=[1.0],
         coms=[[0, 0, 0]],
         inertias=[np.eye(3) * 0.01],
-        gravity=[0, 0, 0],
+        gravity_vector=[0, 0, 0],
         limits=[[-2.0, 2.0]],
     )
     exp = Experiment(

@@ -401,7 +401,7 @@ def parse(data: Mapping[str, Any], path: Path | str) -> Robot:
             links=links,
             tool=tool,
             base=base,
-            gravity=gravity,
+            gravity_vector=gravity,
             poses=poses,
             gains=gains,
             base_shapes=base_shapes,

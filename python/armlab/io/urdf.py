@@ -885,7 +885,7 @@ def load_urdf(source: str | Path) -> Robot:
             links=out_links,
             tool=tool,
             base=base,
-            gravity=gravity,
+            gravity_vector=gravity,
             base_shapes=body_shapes[0],
             description=f"Imported from URDF ({src.name}).",
             path=path,

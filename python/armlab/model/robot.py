@@ -259,7 +259,7 @@ class Robot:
         links: Sequence[Link] | None = None,
         tool: Any = None,
         base: Any = None,
-        gravity: Sequence[float] = DEFAULT_GRAVITY,
+        gravity_vector: Sequence[float] = DEFAULT_GRAVITY,
         description: str = "",
         source: str = "",
         units: str = "",
@@ -312,7 +312,7 @@ class Robot:
         self.links: tuple[Link, ...] = tuple(links)
         self.tool = np.eye(4) if tool is None else _arrays.matrix(tool, (4, 4), "tool").copy()
         self.base = np.eye(4) if base is None else _arrays.matrix(base, (4, 4), "base").copy()
-        self.gravity_vector = _arrays.matrix(gravity, (3,), "gravity").copy()
+        self.gravity_vector = _arrays.matrix(gravity_vector, (3,), "gravity_vector").copy()
         self.base_shapes = tuple(base_shapes)
         self.materials = dict(materials or {})
         self.experiments = {k: dict(v) for k, v in (experiments or {}).items()}
@@ -385,7 +385,7 @@ class Robot:
         inertias: Any = None,
         tool: Any = None,
         base: Any = None,
-        gravity: Sequence[float] = DEFAULT_GRAVITY,
+        gravity_vector: Sequence[float] = DEFAULT_GRAVITY,
         name: str = "robot",
         **kwargs: Any,
     ) -> Robot:
@@ -397,7 +397,8 @@ class Robot:
         (``RotZ(theta_i) TransZ(d_i) TransX(a_i) RotX(alpha_i)``). ``limits``: (n, 2) in m / rad
         (default unlimited). ``masses`` (n,) kg, ``coms`` (n, 3) m and ``inertias`` (n, 3, 3) kg m^2
         about the CoM, in link frames (omit all three for a kinematics-only robot). ``tool``: (4, 4)
-        T_n_P. Other keywords (``poses``, ``gains``, ``description``...) go to :class:`Robot`.
+        T_n_P; ``base``: (4, 4) pose of frame 0 in the world; ``gravity_vector``: (3,) m/s^2 in frame
+        0. Other keywords (``poses``, ``gains``, ``description``...) go to :class:`Robot`.
 
         >>> import math
         >>> arm = Robot.from_dh([(1.0, 0, 0, 0), (1.0, 0, 0, 0)], "standard",
@@ -447,7 +448,7 @@ class Robot:
             links=links,
             tool=tool,
             base=base,
-            gravity=gravity,
+            gravity_vector=gravity_vector,
             **kwargs,
         )
 
@@ -513,7 +514,7 @@ class Robot:
             links=links,
             tool=self.tool,
             base=self.base,
-            gravity=self.gravity_vector,
+            gravity_vector=self.gravity_vector,
             base_shapes=self.base_shapes,
             materials=self.materials,
             **kw,
@@ -601,7 +602,7 @@ class Robot:
             links=links,
             tool=tool,
             base=self.base,
-            gravity=self.gravity_vector,
+            gravity_vector=self.gravity_vector,
             description=self.description,
             source=self.source,
             units=self.units,
@@ -660,10 +661,6 @@ class Robot:
         """Poses ``T_0_i`` of the link frames i = 1..n: (n, 4, 4), or (N, n, 4, 4) for a batch."""
         return self.fk_all(q)[..., 1:-1, :, :]
 
-    def tool_pose(self, q: Any) -> np.ndarray:
-        """Same as :meth:`fk`."""
-        return self.fk(q)
-
     def world_pose(self, q: Any) -> np.ndarray:
         """Tool pose in the world frame, ``base @ T_0_P``: (4, 4) or (N, 4, 4)."""
         return self.base @ self.fk(q)
@@ -678,7 +675,7 @@ class Robot:
         return) instead of a new one, e.g. to reuse one buffer across calls of a batch."""
         return self._core.jacobian(q, frame, out=out)
 
-    def jacobian_dot(self, q: Any, qd: Any, frame: str = "base") -> np.ndarray:
+    def jacobian_dot_qd(self, q: Any, qd: Any, frame: str = "base") -> np.ndarray:
         """``Jdot(q, qd) @ qd``, shape (6,): the tool's linear (m/s^2) and angular (rad/s^2) acceleration
         at ``qdd = 0``, so that ``[a_P; alpha] = J qdd + Jdot qd``; batches of (N, n) give (N, 6)."""
         return self._core.jacobian_dot_qd(q, qd, frame)
@@ -739,10 +736,13 @@ class Robot:
         return rng.uniform(lo, hi, size=shape)
 
     def pose(self, name: str) -> np.ndarray:
-        """A named configuration (n,) in SI, e.g. ``robot.pose("home")``."""
+        """A named configuration (n,) in SI, e.g. ``robot.pose("home")``; :class:`ModelError` naming
+        the poses the model has when it has none of that name."""
         if name not in self.poses:
             hint = did_you_mean(name, self.poses)
-            raise KeyError(f"no pose named {name!r}{hint}; poses: {sorted(self.poses)}")
+            raise ModelError(
+                f"{self.name}: no pose named {name!r}{hint}; poses: {sorted(self.poses)}"
+            )
         return self.poses[name].copy()
 
     # ------------------------------------------------------------------ dynamics
