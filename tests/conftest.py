@@ -77,7 +77,7 @@ def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item
             continue
         text = _source(fn)
         info = getattr(item, "_fixtureinfo", None)
-        for defs in (info.name2fixturedefs.values() if info else ()):
+        for defs in info.name2fixturedefs.values() if info else ():
             for d in defs:
                 if "site-packages" not in (inspect.getsourcefile(d.func) or ""):
                     text += _source(d.func)
@@ -89,3 +89,21 @@ def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item
             names = imported[marker]
             if pattern.search(text) or any(re.search(rf"\b{re.escape(n)}\b", text) for n in names):
                 item.add_marker(getattr(pytest.mark, marker))
+
+
+@pytest.fixture(scope="session")
+def dask_client() -> Any:
+    """A Dask client on a local cluster of two worker processes of one thread each, shared by every
+    test that compares a cluster's results with local ones (skipped without `distributed`)."""
+    distributed = pytest.importorskip("distributed")
+    with (
+        distributed.LocalCluster(
+            n_workers=2,
+            processes=True,
+            threads_per_worker=1,
+            host="127.0.0.1",
+            dashboard_address=None,
+        ) as cluster,
+        distributed.Client(cluster) as client,
+    ):
+        yield client
