@@ -32,8 +32,10 @@ matplotlib.use("Agg")  # files only, no window
 import numpy as np  # noqa: E402
 
 import armlab  # noqa: E402
-from armlab import workspace
-from armlab.viz import plot  # noqa: E402
+from armlab import (
+    viz,  # noqa: E402
+    workspace,  # noqa: E402
+)
 
 #: A pose that shows every joint at work: d1 (m), theta2, theta3, theta4 (rad).
 PRRR_POSE = np.array([0.45, 0.6, -1.1, 0.8])
@@ -60,17 +62,17 @@ def main(argv: list[str] | None = None) -> list[Path]:
     t0 = time.perf_counter()
     prrr = armlab.load("prrr")
     home = prrr.pose("home")
-    written += plot.save_robot_figure(prrr, home, both("prrr"))
-    written += plot.save_robot_figure(prrr, PRRR_POSE, both("prrr_pose"), view=(24.0, -50.0))
+    written += viz.save_robot_figure(prrr, home, both("prrr"))
+    written += viz.save_robot_figure(prrr, PRRR_POSE, both("prrr_pose"), view=(24.0, -50.0))
     frames = dict(frames=True, frame_scale=0.2, alpha=0.4)
-    written += plot.save_robot_figure(prrr, home, both("prrr_frames"), **frames)
-    written += plot.save_robot_figure(
+    written += viz.save_robot_figure(prrr, home, both("prrr_frames"), **frames)
+    written += viz.save_robot_figure(
         prrr, PRRR_POSE, both("prrr_pose_frames"), view=(24.0, -50.0), **frames
     )
 
     n = args.samples
     ws = workspace.sample_workspace(prrr, n, seed=args.seed)
-    plot.plot_workspace(
+    viz.plot_workspace(
         prrr,
         ws,
         section_count=max(n // 10, 2000),
@@ -81,13 +83,13 @@ def main(argv: list[str] | None = None) -> list[Path]:
     written += both("prrr_workspace")
     singular = workspace.singular_configurations(prrr, ws.q, threshold=0.02)
     mmap = workspace.manipulability_map(prrr, "rz", samples=ws, cell=0.025)
-    plot.plot_manipulability_map(
+    viz.plot_manipulability_map(
         prrr, mmap, singular=singular, q=home, path=both("prrr_manipulability")
     )
     written += both("prrr_manipulability")
 
     puma = armlab.load("puma560")
-    written += plot.save_robot_figure(
+    written += viz.save_robot_figure(
         puma, puma.pose("nominal"), both("puma560"), frames=True, frame_scale=0.08
     )
     for p in written:

@@ -15,8 +15,9 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from PIL import Image
 
 import armlab
+from armlab import viz
 from armlab.sim.simulate import Trajectory
-from armlab.viz import animation as animate
+from armlab.viz.animation import animation_figure
 
 
 @pytest.fixture(scope="module")
@@ -55,25 +56,25 @@ def gif_frames(path) -> list[np.ndarray]:
 
 def strip_rows(robot, shape) -> int:
     """Pixel rows of the overlay strip above the 3D axes in a frame of ``shape``."""
-    fig, ax, _ = animate._figure(robot)
+    fig, ax, _ = animation_figure(robot)
     return int(round(shape[0] * (1.0 - ax.get_position().y1)))
 
 
 def test_frame_times(moving):
-    t = animate.frame_times(moving, fps=10)
+    t = viz.frame_times(moving, fps=10)
     assert np.allclose(t, np.arange(5) * 0.1)  # 0.4 s at 10 frames per simulated second
-    assert np.allclose(animate.frame_times(moving, fps=10, speed=0.5), np.arange(9) * 0.05)
-    assert np.allclose(animate.frame_times(moving, fps=10, speed=2.0), [0.0, 0.2, 0.4])
-    assert np.allclose(animate.frame_times(moving, every=10), moving.t[::10])
+    assert np.allclose(viz.frame_times(moving, fps=10, speed=0.5), np.arange(9) * 0.05)
+    assert np.allclose(viz.frame_times(moving, fps=10, speed=2.0), [0.0, 0.2, 0.4])
+    assert np.allclose(viz.frame_times(moving, every=10), moving.t[::10])
     with pytest.raises(armlab.ArgumentError):
-        animate.frame_times(moving, every=10, speed=2.0)
+        viz.frame_times(moving, every=10, speed=2.0)
     for bad in ({"fps": 0}, {"speed": -1.0}, {"every": 0}, {"fps": float("nan")}):
         with pytest.raises(armlab.ArgumentError):
-            animate.frame_times(moving, **bad)
+            viz.frame_times(moving, **bad)
 
 
 def test_overlay_lines_have_units(robot):
-    lines = animate.overlay_lines(robot, 0.25, [0.3, np.pi / 2, -np.pi / 4, 0.0])
+    lines = viz.overlay_lines(robot, 0.25, [0.3, np.pi / 2, -np.pi / 4, 0.0])
     assert lines == [
         "t = 0.25 s",
         "d1 =  0.300 m",
@@ -81,11 +82,11 @@ def test_overlay_lines_have_units(robot):
         "theta3 =  -45.0 deg",
         "theta4 =    0.0 deg",
     ]
-    assert animate.overlay_lines(robot, 0.125, np.zeros(4), decimals=3)[0] == "t = 0.125 s"
+    assert viz.overlay_lines(robot, 0.125, np.zeros(4), decimals=3)[0] == "t = 0.125 s"
 
 
 def test_gif_frames_and_motion(moving, still, robot, tmp_path):
-    path = animate.animate(moving, tmp_path / "sub" / "run.gif", fps=10, dpi=50)
+    path = viz.animate(moving, tmp_path / "sub" / "run.gif", fps=10, dpi=50)
     assert path == tmp_path / "sub" / "run.gif" and path.stat().st_size > 0
     frames = gif_frames(path)
     assert len(frames) == 5
@@ -96,7 +97,7 @@ def test_gif_frames_and_motion(moving, still, robot, tmp_path):
         assert (np.abs(a - b).sum(axis=2) > 60).sum() > 50
     # the same run standing still: the scene is the same in every frame (fixed camera and limits),
     # up to a few pixels of the GIF's per-frame palette
-    still_frames = gif_frames(animate.animate(still, tmp_path / "still.gif", fps=10, dpi=50))
+    still_frames = gif_frames(viz.animate(still, tmp_path / "still.gif", fps=10, dpi=50))
     assert len(still_frames) == 5
     for f in still_frames[1:]:
         assert (np.abs(f[top:] - still_frames[0][top:]).sum(axis=2) > 60).mean() < 0.001
@@ -109,7 +110,7 @@ def test_the_camera_holds_every_pose(robot, tmp_path):
     """A run whose arm swings far out: the limits are the same in every frame and hold every pose,
     so no frame's arm touches the picture's edge."""
     traj = make_traj(robot, [0.6, 3.0, -1.5, 1.5], duration=0.3)
-    frames = gif_frames(animate.animate(traj, tmp_path / "swing.gif", fps=10, dpi=40))
+    frames = gif_frames(viz.animate(traj, tmp_path / "swing.gif", fps=10, dpi=40))
     top = strip_rows(robot, frames[0].shape)
     for f in frames:
         border = np.concatenate([f[top:, :3].reshape(-1, 3), f[top:, -3:].reshape(-1, 3)])
@@ -118,7 +119,7 @@ def test_the_camera_holds_every_pose(robot, tmp_path):
 
 
 def render_strip(robot, lines, shape, dpi):
-    fig, ax, texts = animate._figure(robot)
+    fig, ax, texts = animation_figure(robot)
     ax.set_visible(False)
     for txt, line in zip(texts, lines):
         txt.set_text(line)
@@ -131,11 +132,11 @@ def render_strip(robot, lines, shape, dpi):
 
 
 def test_overlay_shows_each_frames_time(moving, robot, tmp_path):
-    frames = gif_frames(animate.animate(moving, tmp_path / "run.gif", fps=10, dpi=50))
-    times = animate.frame_times(moving, fps=10)
+    frames = gif_frames(viz.animate(moving, tmp_path / "run.gif", fps=10, dpi=50))
+    times = viz.frame_times(moving, fps=10)
     qs = np.array([np.interp(times, moving.t, moving.q[:, i]) for i in range(4)]).T
     refs = [
-        render_strip(robot, animate.overlay_lines(robot, t, q), frames[0].shape, 50)
+        render_strip(robot, viz.overlay_lines(robot, t, q), frames[0].shape, 50)
         for t, q in zip(times, qs)
     ]
     top = refs[0].shape[0]
@@ -149,7 +150,7 @@ def test_overlay_shows_each_frames_time(moving, robot, tmp_path):
 
 def test_mp4(moving, tmp_path):
     imageio_ffmpeg = pytest.importorskip("imageio_ffmpeg")
-    path = animate.animate(moving, tmp_path / "run.mp4", fps=10, dpi=50)
+    path = viz.animate(moving, tmp_path / "run.mp4", fps=10, dpi=50)
     data = path.read_bytes()
     assert data[4:8] == b"ftyp" and len(data) > 2000
     count, seconds = imageio_ffmpeg.count_frames_and_secs(str(path))
@@ -160,17 +161,17 @@ def test_mp4(moving, tmp_path):
 def test_mp4_without_imageio_ffmpeg(moving, tmp_path, monkeypatch):
     monkeypatch.setitem(sys.modules, "imageio_ffmpeg", None)  # import fails
     with pytest.raises(armlab.ArgumentError, match="imageio-ffmpeg"):
-        animate.animate(moving, tmp_path / "run.mp4")
+        viz.animate(moving, tmp_path / "run.mp4")
     assert not (tmp_path / "run.mp4").exists()
 
 
 @pytest.mark.parametrize("name", ["run.png", "run.avi", "run"])
 def test_bad_suffix(moving, tmp_path, name):
     with pytest.raises(armlab.ArgumentError, match="gif"):
-        animate.animate(moving, tmp_path / name)
+        viz.animate(moving, tmp_path / name)
     assert not (tmp_path / name).exists()
 
 
 def test_every_and_frames(moving, tmp_path):
-    path = animate.animate(moving, tmp_path / "every.gif", every=20, frames=True, dpi=40)
+    path = viz.animate(moving, tmp_path / "every.gif", every=20, frames=True, dpi=40)
     assert len(gif_frames(path)) == len(moving.t[::20])

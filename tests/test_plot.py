@@ -1,4 +1,4 @@
-"""Tests of armlab.plot: the pictures are produced, are not blank, and show the arm where its forward
+"""Tests of the pictures of armlab.viz: the pictures are produced, are not blank, and show the arm where its forward
 kinematics puts it.
 
 The pixel checks render with Agg, hide the arm's faces (gid "armlab-robot") and render again: the pixels
@@ -29,10 +29,14 @@ from mpl_toolkits.mplot3d import proj3d  # noqa: E402
 from PIL import Image, ImageDraw  # noqa: E402
 
 import armlab  # noqa: E402
-from armlab import workspace
+from armlab import (
+    viz,  # noqa: E402
+    workspace,  # noqa: E402
+)
 from armlab.errors import ArgumentError  # noqa: E402
 from armlab.model import design
-from armlab.viz import plot  # noqa: E402
+from armlab.viz.mesh import robot_scale  # noqa: E402
+from armlab.viz.style import AXIS_COLORS  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 Q_PRRR = np.array([0.45, 0.6, -1.1, 0.8])  # d1 (m), theta2, theta3, theta4 (rad)
@@ -89,7 +93,7 @@ def near(mask: np.ndarray, pix: np.ndarray, radius: int) -> np.ndarray:
 def predicted_silhouette(robot, q, ax, fig) -> np.ndarray:
     """The arm's silhouette from its mesh alone: every projected triangle filled (closed meshes, so
     the union of all faces is the outline)."""
-    mesh = plot.robot_mesh(robot, q)
+    mesh = viz.robot_mesh(robot, q)
     w, h = fig.canvas.get_width_height()
     pix = to_pixels(ax, fig, mesh.triangles.reshape(-1, 3)).reshape(-1, 3, 2)
     img = Image.new("1", (w, h), 0)
@@ -118,12 +122,22 @@ def test_import_armlab_does_not_import_matplotlib():
     subprocess.run([sys.executable, "-c", code], check=True)
 
 
+def test_module_examples():
+    import doctest
+
+    from armlab.viz import animation, robot
+
+    for module in (viz, robot, animation):
+        result = doctest.testmod(module)
+        assert result.attempted > 0 and result.failed == 0, module.__name__
+
+
 # ----------------------------------------------------------------------------------------------------
 # geometry
 
 
 def test_robot_mesh_places_every_shape_by_fk(prrr):
-    mesh = plot.robot_mesh(prrr, Q_PRRR, segments=16)
+    mesh = viz.robot_mesh(prrr, Q_PRRR, segments=16)
     frames = prrr.base @ prrr.fk_all(Q_PRRR)
     expected = []
     for s in prrr.base_shapes:
@@ -149,12 +163,12 @@ def test_robot_mesh_places_every_shape_by_fk(prrr):
 def test_robots_without_shapes_are_sticks_through_their_frames(name):
     robot = armlab.load(name)
     q = robot.pose(list(robot.poses)[-1])
-    mesh = plot.robot_mesh(robot, q)
+    mesh = viz.robot_mesh(robot, q)
     assert mesh.stick.all() and set(mesh.link.tolist()) >= set(range(1, robot.n + 1))
     # every frame origin and the tool point lie inside or on the sticks' geometry: each is within
     # a stick radius of some vertex cloud of its body
     origins = (robot.base @ robot.fk_all(q))[:, :3, 3]
-    radius = 0.02 * plot._robot_scale(robot)
+    radius = 0.02 * robot_scale(robot)
     verts = mesh.triangles.reshape(-1, 3)
     for p in origins:
         assert np.min(np.linalg.norm(verts - p, axis=1)) <= 3.0 * radius
@@ -166,7 +180,7 @@ def test_robots_without_shapes_are_sticks_through_their_frames(name):
 
 def test_the_arm_is_drawn_where_fk_puts_it(prrr):
     fig, ax = new_axes()
-    plot.draw_robot(prrr, Q_PRRR, ax)
+    viz.draw_robot(prrr, Q_PRRR, ax)
     img, mask = arm_mask(fig, ax)
     assert 0.03 < mask.mean() < 0.5
     frames = (prrr.base @ prrr.fk_all(Q_PRRR))[:, :3, 3]  # frames 0..4 and P, world
@@ -176,7 +190,7 @@ def test_the_arm_is_drawn_where_fk_puts_it(prrr):
     on_arm = near(mask, pix, 2)
     assert on_arm.all(), f"frame origins not on arm pixels: {np.flatnonzero(~on_arm)}"
     # the arm's pixels span exactly the projection of its geometry (FK-placed vertices)
-    verts = to_pixels(ax, fig, plot.robot_mesh(prrr, Q_PRRR).triangles.reshape(-1, 3))
+    verts = to_pixels(ax, fig, viz.robot_mesh(prrr, Q_PRRR).triangles.reshape(-1, 3))
     rows, cols = np.nonzero(mask)
     drawn_box = np.array([cols.min(), rows.min(), cols.max(), rows.max()])
     fk_box = np.concatenate([verts.min(axis=0), verts.max(axis=0)])
@@ -184,8 +198,8 @@ def test_the_arm_is_drawn_where_fk_puts_it(prrr):
     # the tool point is the end face of the end effector: its pixels are reddish (link 4's colour)
     c, r = np.rint(pix[-1]).astype(int)
     patch = img[r - 2 : r + 3, c - 2 : c + 3][mask[r - 2 : r + 3, c - 2 : c + 3]]
-    red = np.array(matplotlib.colors.to_rgb(plot.PALETTE[3])) * 255
-    blue = np.array(matplotlib.colors.to_rgb(plot.PALETTE[0])) * 255
+    red = np.array(matplotlib.colors.to_rgb(viz.PALETTE[3])) * 255
+    blue = np.array(matplotlib.colors.to_rgb(viz.PALETTE[0])) * 255
     hue = patch.mean(axis=0)
     assert hue[0] > hue[2] and np.linalg.norm(hue - red) < np.linalg.norm(hue - blue)
     # points well away from the arm are background
@@ -198,7 +212,7 @@ def test_the_arm_is_drawn_where_fk_puts_it(prrr):
 
 def test_the_silhouette_matches_the_projected_mesh(prrr):
     fig, ax = new_axes()
-    plot.draw_robot(prrr, Q_PRRR, ax)
+    viz.draw_robot(prrr, Q_PRRR, ax)
     _, mask = arm_mask(fig, ax)
     predicted = predicted_silhouette(prrr, Q_PRRR, ax, fig)
     inter = (mask & predicted).sum()
@@ -209,7 +223,7 @@ def test_the_silhouette_matches_the_projected_mesh(prrr):
 
 def test_equal_axis_scaling(prrr):
     fig, ax = new_axes()
-    plot.draw_robot(prrr, prrr.pose("home"), ax)
+    viz.draw_robot(prrr, prrr.pose("home"), ax)
     render(fig)
     spans = np.array([np.ptp(ax.get_xlim()), np.ptp(ax.get_ylim()), np.ptp(ax.get_zlim())])
     box = np.asarray(ax.get_box_aspect())
@@ -220,7 +234,7 @@ def test_equal_axis_scaling(prrr):
 
 def test_not_blank_against_an_empty_canvas(prrr):
     fig, ax = new_axes()
-    plot.draw_robot(prrr, prrr.pose("home"), ax)
+    viz.draw_robot(prrr, prrr.pose("home"), ax)
     img = render(fig)
     fig0, ax0 = new_axes()
     ax0.set_xlim(ax.get_xlim())
@@ -239,7 +253,7 @@ def test_not_blank_against_an_empty_canvas(prrr):
 
 def test_links_have_their_own_colours(prrr):
     fig, ax = new_axes()
-    plot.draw_robot(prrr, prrr.pose("home"), ax, colors={"arm": "#00ff00", "base": "#0000ff"})
+    viz.draw_robot(prrr, prrr.pose("home"), ax, colors={"arm": "#00ff00", "base": "#0000ff"})
     img, mask = arm_mask(fig, ax)
     frames = (prrr.base @ prrr.fk_all(prrr.pose("home")))[:, :3, 3]
     # the middle of the arm's beam, at x2 = 305 mm, is green
@@ -250,14 +264,14 @@ def test_links_have_their_own_colours(prrr):
     legend_texts = [t.get_text() for leg in ax.findobj(matplotlib.legend.Legend) for t in leg.texts]
     assert {"base", "sleeve", "arm", "forearm", "end_effector"} <= set(legend_texts)
     with pytest.raises(ArgumentError, match="colors"):
-        plot.draw_robot(prrr, prrr.pose("home"), new_axes()[1], colors={"nope": "red"})
+        viz.draw_robot(prrr, prrr.pose("home"), new_axes()[1], colors={"nope": "red"})
     with pytest.raises(ArgumentError, match="colors"):
-        plot.draw_robot(prrr, prrr.pose("home"), new_axes()[1], colors=["red"])
+        viz.draw_robot(prrr, prrr.pose("home"), new_axes()[1], colors=["red"])
 
 
 def test_frames_are_labelled_with_the_convention(prrr):
     fig, ax = new_axes()
-    plot.draw_robot(prrr, prrr.pose("home"), ax, frames=True, frame_scale=0.2, alpha=0.4)
+    viz.draw_robot(prrr, prrr.pose("home"), ax, frames=True, frame_scale=0.2, alpha=0.4)
     render(fig)
     texts = [t.get_text() for t in ax.texts]
     assert texts == ["0", "1, 2", "3", "4", "P"]  # frames 1 and 2 share the origin at home
@@ -272,10 +286,10 @@ def test_frames_are_labelled_with_the_convention(prrr):
     np.testing.assert_allclose(segs[2][1] - segs[2][0], 0.2 * frames[0][:3, 2], atol=1e-12)
     np.testing.assert_allclose(segs[-3][0], frames[-1][:3, 3], atol=1e-12)
     colours = lines[0].get_colors()[:3, :3]
-    np.testing.assert_allclose(colours, [matplotlib.colors.to_rgb(c) for c in plot._AXIS_COLORS])
+    np.testing.assert_allclose(colours, [matplotlib.colors.to_rgb(c) for c in AXIS_COLORS])
     std = armlab.load("planar2r")
     fig2, ax2 = new_axes()
-    plot.draw_robot(std, std.pose("elbow"), ax2, frames=True)
+    viz.draw_robot(std, std.pose("elbow"), ax2, frames=True)
     titles = [leg.get_title().get_text() for leg in ax2.findobj(matplotlib.legend.Legend)]
     assert "DH frames (standard convention)" in titles
 
@@ -284,7 +298,7 @@ def test_puma_sticks_are_where_fk_puts_them():
     puma = armlab.load("puma560")
     q = puma.pose("nominal")
     fig, ax = new_axes()
-    plot.draw_robot(puma, q, ax)
+    viz.draw_robot(puma, q, ax)
     _, mask = arm_mask(fig, ax)
     frames = (puma.base @ puma.fk_all(q))[:, :3, 3]
     assert near(mask, to_pixels(ax, fig, frames), 2).all()
@@ -293,7 +307,7 @@ def test_puma_sticks_are_where_fk_puts_them():
 
 
 def test_save_robot_figure_png_and_svg(prrr, tmp_path):
-    paths = plot.save_robot_figure(
+    paths = viz.save_robot_figure(
         prrr, prrr.pose("home"), [tmp_path / "a.png", tmp_path / "sub" / "a.svg"], dpi=60
     )
     assert [p.name for p in paths] == ["a.png", "a.svg"]
@@ -305,24 +319,24 @@ def test_save_robot_figure_png_and_svg(prrr, tmp_path):
     assert root.tag.endswith("svg")
     assert "prrr: d1 = 0.300 m" in (tmp_path / "sub" / "a.svg").read_text()
     with pytest.raises(ArgumentError, match="suffix|ending"):
-        plot.save_robot_figure(prrr, prrr.pose("home"), tmp_path / "a.jpeg")
+        viz.save_robot_figure(prrr, prrr.pose("home"), tmp_path / "a.jpeg")
 
 
 def test_draw_robot_checks_its_arguments(prrr):
     with pytest.raises(ArgumentError, match="alpha"):
-        plot.draw_robot(prrr, prrr.pose("home"), new_axes()[1], alpha=2.0)
+        viz.draw_robot(prrr, prrr.pose("home"), new_axes()[1], alpha=2.0)
     fig = Figure()
     with pytest.raises(ArgumentError, match="3D"):
-        plot.draw_robot(prrr, prrr.pose("home"), fig.add_subplot())
+        viz.draw_robot(prrr, prrr.pose("home"), fig.add_subplot())
     with pytest.raises(ValueError):
-        plot.draw_robot(prrr, [0.0, 0.0], new_axes()[1])
+        viz.draw_robot(prrr, [0.0, 0.0], new_axes()[1])
 
 
 def test_side_view_matches_fk(prrr):
     fig = Figure(figsize=(6, 6), dpi=100)
     FigureCanvasAgg(fig)
     ax = fig.add_subplot()
-    plot.draw_robot_side(prrr, Q_PRRR, ax, plane="xz")
+    viz.draw_robot_side(prrr, Q_PRRR, ax, plane="xz")
     ax.set_aspect("equal")
     pts = (prrr.base @ prrr.fk_all(Q_PRRR))[:, :3, 3]
     img = render(fig)
@@ -345,7 +359,7 @@ def blank_like(fig) -> np.ndarray:
 
 def test_plot_workspace(prrr, tmp_path):
     ws = workspace.sample_workspace(prrr, 6000, seed=0)
-    fig = plot.plot_workspace(
+    fig = viz.plot_workspace(
         prrr, ws, section_count=1500, path=[tmp_path / "w.png", tmp_path / "w.svg"]
     )
     FigureCanvasAgg(fig)
@@ -360,16 +374,16 @@ def test_plot_workspace(prrr, tmp_path):
     s = workspace.workspace_section(prrr, "xz", count=1500, seed=1)
     np.testing.assert_allclose(np.sort(offsets[:, 0]), np.sort(s.uv[:, 0]))
     assert sec_xz.get_aspect() == 1.0
-    fig2 = plot.plot_workspace(prrr, ws, color_by="manipulability", section_count=500, q=False)
+    fig2 = viz.plot_workspace(prrr, ws, color_by="manipulability", section_count=500, q=False)
     assert fig2.axes[-1].get_ylabel().startswith("manipulability")
     with pytest.raises(ArgumentError):
-        plot.plot_workspace(prrr, ws, color_by="speed")
+        viz.plot_workspace(prrr, ws, color_by="speed")
 
 
 def test_plot_manipulability_map(prrr, tmp_path):
     m = workspace.manipulability_map(prrr, "rz", count=8000, seed=0, cell=0.05)
     sing = workspace.singular_configurations(prrr, m.section.q, threshold=0.05)
-    fig = plot.plot_manipulability_map(prrr, m, singular=sing, path=tmp_path / "m.png")
+    fig = viz.plot_manipulability_map(prrr, m, singular=sing, path=tmp_path / "m.png")
     FigureCanvasAgg(fig)
     img = render(fig)
     assert (np.abs(img - blank_like(fig)).max(axis=2) > 6).mean() > 0.1
@@ -385,7 +399,7 @@ def test_plot_manipulability_map(prrr, tmp_path):
     np.testing.assert_allclose(np.sort(marks[0].get_offsets()[:, 0]), np.sort(r), atol=1e-12)
     assert "max w" in fig.axes[-1].get_ylabel()
     assert (tmp_path / "m.png").stat().st_size > 10_000
-    fig2 = plot.plot_manipulability_map(
+    fig2 = viz.plot_manipulability_map(
         prrr, plane="xz", count=2000, cell=0.1, singular=True, q=False
     )
     assert "xz slab" in fig2.axes[0].get_title()

@@ -11,7 +11,7 @@ import pytest
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 
 import armlab
-from armlab.viz import plot
+from armlab import viz
 
 
 @pytest.fixture(scope="module")
@@ -33,9 +33,7 @@ def pixels(fig) -> np.ndarray:
     return np.asarray(canvas.buffer_rgba())[..., :3]
 
 
-@pytest.mark.parametrize(
-    "fn", [plot.plot_joint_responses, plot.plot_trajectory, plot.plot_tool_path]
-)
+@pytest.mark.parametrize("fn", [viz.plot_joint_responses, viz.plot_trajectory, viz.plot_tool_path])
 def test_trajectory_figures_are_saved_and_not_blank(fn, traj, tmp_path):
     paths = [tmp_path / "fig.png", tmp_path / "fig.svg"]
     fig = fn(traj, paths)
@@ -47,7 +45,7 @@ def test_trajectory_figures_are_saved_and_not_blank(fn, traj, tmp_path):
 
 
 def test_joint_responses_plot_the_data_in_display_units(traj):
-    fig = plot.plot_joint_responses(traj)
+    fig = viz.plot_joint_responses(traj)
     axes = [ax for ax in fig.axes if ax.get_visible()]
     assert len(axes) == 4
     for i, ax in enumerate(axes):
@@ -58,9 +56,9 @@ def test_joint_responses_plot_the_data_in_display_units(traj):
 
 
 def test_effort_panels_mark_the_limits(traj):
-    fig = plot.plot_trajectory(traj, quantities=("tau",))
+    fig = viz.plot_trajectory(traj, quantities=("tau",))
     ax = fig.axes[3]
     levels = sorted(ln.get_ydata()[0] for ln in ax.get_lines()[1:])
     assert levels == [-traj.robot.effort_limits[3], traj.robot.effort_limits[3]]
     with pytest.raises(armlab.ArgumentError, match="quantity"):
-        plot.plot_trajectory(traj, quantities=("jerk",))
+        viz.plot_trajectory(traj, quantities=("jerk",))

@@ -391,16 +391,16 @@ def _arm_mask(robot, q, camera, shape) -> np.ndarray:
     browser's camera: OpenCV convention (x right, y down, z forward), vertical field of view."""
     from PIL import Image, ImageDraw
 
-    from armlab import viewer
-    from armlab.viz import plot
+    from armlab import viewer, viz
+    from armlab.viz.mesh import robot_scale
 
     h, w = shape
     cam = viewer._matrix(camera.wxyz, camera.position)
     f = 0.5 * h / math.tan(camera.fov / 2.0)
-    mesh = plot.robot_mesh(robot, q, world=True, segments=24)
+    mesh = viz.robot_mesh(robot, q, world=True, segments=24)
     tris = mesh.triangles[mesh.link >= 1].reshape(-1, 3)
     tool = robot.base @ robot.fk(q)
-    axis = 1.3 * 0.09 * plot._robot_scale(robot)
+    axis = 1.3 * 0.09 * robot_scale(robot)
     ends = [tool[:3, 3]] + [tool[:3, 3] + axis * tool[:3, k] for k in range(3)]
     pc = (np.concatenate([tris, ends]) - cam[:3, 3]) @ cam[:3, :3]
     uv = np.stack([w / 2 + f * pc[:, 0] / pc[:, 2], h / 2 + f * pc[:, 1] / pc[:, 2]], axis=1)

@@ -212,7 +212,8 @@ class Viewer:
     ) -> None:
         import viser
 
-        from armlab.viz import plot as _plot
+        from armlab.viz import mesh as _vmesh
+        from armlab.viz import style as _style
 
         if isinstance(robot, (str, os.PathLike)):
             from armlab.io.load import load
@@ -225,8 +226,8 @@ class Viewer:
         self._syncing = False  # True while the viewer itself moves the sliders
         q0 = robot.pose("home") if q is None and "home" in robot.poses else q
         self._q = np.zeros(n) if q0 is None else self._check_q(q0)
-        self._scale = float(_plot._robot_scale(robot))
-        self._palette = [_rgb255(_plot.PALETTE[i % len(_plot.PALETTE)]) for i in range(n)]
+        self._scale = float(_vmesh.robot_scale(robot))
+        self._palette = [_rgb255(_style.PALETTE[i % len(_style.PALETTE)]) for i in range(n)]
         self._ik_result: Any = None
         self._ik_index = 0
         self._target = np.asarray(robot.fk(self._q), dtype=float).copy()
@@ -255,7 +256,7 @@ class Viewer:
             if host in ("0.0.0.0", "::", ""):
                 shown = DEFAULT_HOST
             self.url = f"http://{shown}:{self.port}"
-            self._build_scene(_plot)
+            self._build_scene(_vmesh, _style)
             self._build_gui(expand_trajectory=trajectory is not None)
             self._apply_q(self._q)
             self._set_target_pose(self._target)
@@ -286,7 +287,7 @@ class Viewer:
 
     # ------------------------------------------------------------------ the scene
 
-    def _build_scene(self, _plot: Any) -> None:
+    def _build_scene(self, _vmesh: Any, _style: Any) -> None:
         robot, scene, n = self.robot, self.server.scene, self.robot.n
         scene.set_up_direction("+z")
         scene.configure_environment_map("studio", environment_intensity=0.55)
@@ -319,7 +320,7 @@ class Viewer:
         self._bodies = []
         self._meshes: list[Any] = []
         self._stick_bodies: list[int] = []
-        base_rgb = self._base_rgb = _rgb255(_plot.BASE_COLOR)
+        base_rgb = self._base_rgb = _rgb255(_style.BASE_COLOR)
         for b in range(n + 1):
             node = scene.add_frame(f"/arm/body{b}", show_axes=False)
             self._bodies.append(node)
@@ -330,8 +331,8 @@ class Viewer:
             groups: dict[tuple[int, int, int], list[_design.Shape]] = {}
             for s in shapes:
                 rgb = self._palette[b - 1] if b > 0 else base_rgb
-                if b == 0 and s.material in _plot._MATERIAL_COLORS:
-                    rgb = _rgb255(_plot._MATERIAL_COLORS[s.material])
+                if b == 0 and s.material in _style.MATERIAL_COLORS:
+                    rgb = _rgb255(_style.MATERIAL_COLORS[s.material])
                 groups.setdefault(rgb, []).append(s)
             for k, (rgb, group) in enumerate(groups.items()):
                 v, f = _mesh(group, np.eye(4))
@@ -350,11 +351,13 @@ class Viewer:
         if self._stick_bodies and not robot.base_shapes and robot.base[2, 3] > 1e-9:
             # a pedestal from the floor up to frame 0, as in the pictures
             o0 = robot.base[:3, 3]
-            pose, length = _plot._frame_along(np.array([o0[0], o0[1], 0.0]), o0)
-            ped = _plot._shape("cylinder", {"radius": 0.05 * self._scale, "length": length}, pose)
+            pose, length = _vmesh.frame_along(np.array([o0[0], o0[1], 0.0]), o0)
+            ped = _vmesh.drawn_shape(
+                "cylinder", {"radius": 0.05 * self._scale, "length": length}, pose
+            )
             v, f = _mesh([ped], np.eye(4))
             self._meshes.append(scene.add_mesh_simple("/pedestal", v, f, color=base_rgb))
-        self._stick_fn = _plot._stick_shapes
+        self._stick_fn = _vmesh.stick_shapes
 
         # the frames: DH frames 0..n and the tool frame P (x red, y green, z blue)
         axis_len = 0.09 * self._scale
@@ -456,7 +459,7 @@ class Viewer:
         )
         fov = math.radians(45.0)
         dist = 0.95 * radius / math.sin(fov / 2.0)
-        toward = _plot._view_vector(22.0, -58.0)
+        toward = _style.view_vector(22.0, -58.0)
         right = np.cross(-toward, [0.0, 0.0, 1.0])
         right /= np.linalg.norm(right)
         look = centre + right * 0.32 * dist * math.tan(fov / 2.0) * 1.6

@@ -1,7 +1,7 @@
 """Animations of simulated trajectories: the arm in 3D over time, written to GIF or MP4.
 
-This module imports matplotlib (like :mod:`armlab.plot`, whose :func:`~armlab.viz.plot.draw_robot` draws
-every frame). GIF is written with Pillow; MP4 with ffmpeg from ``imageio-ffmpeg`` (``pip install
+This module imports matplotlib (like the rest of :mod:`armlab.viz`, whose :func:`~armlab.viz.draw_robot`
+draws every frame). GIF is written with Pillow; MP4 with ffmpeg from ``imageio-ffmpeg`` (``pip install
 imageio-ffmpeg``), which ships its own ffmpeg binary, so no system ffmpeg is needed.
 
 - :func:`animate`: the trajectory as an animation, the time and the joint values written above the
@@ -16,12 +16,12 @@ shown, so it never leaves the picture.
 >>> matplotlib.use("Agg")
 >>> import numpy as np
 >>> import armlab
->>> from armlab import animate
+>>> from armlab import viz
 >>> robot = armlab.load("prrr")
 >>> home = robot.pose("home")
 >>> traj = armlab.simulate(robot, armlab.PD.from_robot(robot), armlab.Step(home), q0=home,
 ...                        duration=0.5)
->>> animate.frame_times(traj, fps=10).round(2).tolist()
+>>> viz.frame_times(traj, fps=10).round(2).tolist()
 [0.0, 0.1, 0.2, 0.3, 0.4, 0.5]
 """
 
@@ -37,9 +37,11 @@ from matplotlib import animation as _animation
 from matplotlib.figure import Figure
 
 from armlab.errors import ArgumentError
-from armlab.viz import plot as _plot
+from armlab.viz.mesh import robot_mesh
+from armlab.viz.robot import draw_robot
+from armlab.viz.style import PALETTE, update_bounds
 
-__all__ = ["SUFFIXES", "animate", "frame_times", "overlay_lines"]
+__all__ = ["SUFFIXES", "animate", "animation_figure", "frame_times", "overlay_lines"]
 
 #: The file suffixes :func:`animate` writes.
 SUFFIXES = (".gif", ".mp4")
@@ -139,7 +141,7 @@ def _bounds(robot: Any, qs: np.ndarray, frames: bool) -> tuple[np.ndarray, np.nd
     hi = np.full(3, -np.inf)
     scale = 0.1  # draw_robot's default frame_scale
     for q in qs:
-        tris = _plot.robot_mesh(robot, q, segments=8).triangles.reshape(-1, 3)
+        tris = robot_mesh(robot, q, segments=8).triangles.reshape(-1, 3)
         if len(tris):
             lo = np.minimum(lo, tris.min(axis=0))
             hi = np.maximum(hi, tris.max(axis=0))
@@ -167,7 +169,7 @@ def _writer(path: Path, fps: float):
     return writer, exe
 
 
-def _figure(robot: Any) -> tuple[Figure, Any, list[Any]]:
+def animation_figure(robot: Any) -> tuple[Figure, Any, list[Any]]:
     """The animation's figure: the 3D axes, and above it a white strip with the overlay's text
     artists (the time first, then the joints in rows of three, each in its link's colour)."""
     rows = max(1, math.ceil(robot.n / _COLUMNS))
@@ -182,7 +184,7 @@ def _figure(robot: Any) -> tuple[Figure, Any, list[Any]]:
     for i in range(robot.n):
         r, c = divmod(i, _COLUMNS)
         y = top - (1.25 + r) * _LINE / height
-        color = _plot.PALETTE[i % len(_plot.PALETTE)]
+        color = PALETTE[i % len(PALETTE)]
         texts.append(
             fig.text(0.03 + 0.32 * c, y, "", fontsize=9, va="top", family="monospace", color=color)
         )
@@ -202,7 +204,7 @@ def animate(
 ) -> Path:
     """Writes the trajectory as an animation of the arm and returns the path.
 
-    Every frame is :func:`armlab.viz.plot.draw_robot` at the joint values of that frame's time (linear
+    Every frame is :func:`armlab.viz.draw_robot` at the joint values of that frame's time (linear
     between the trajectory's samples), seen by the same camera within the same axis limits (the
     box holding the arm at every pose shown). Above the arm: the time ``t = ... s`` and each joint's
     value, metres for prismatic joints and degrees for revolute ones, in its link's colour.
@@ -232,7 +234,7 @@ def animate(
     lo, hi, floor_z = _bounds(robot, qs, frames)
     decimals = _decimals(times)
 
-    fig, ax, texts = _figure(robot)
+    fig, ax, texts = animation_figure(robot)
 
     path.parent.mkdir(parents=True, exist_ok=True)
     rc = {"animation.ffmpeg_path": ffmpeg} if ffmpeg else {}
@@ -240,9 +242,9 @@ def animate(
         for t, q in zip(times, qs):
             ax.cla()
             ax._armlab_bounds = None  # draw_robot grows these; start from the whole run's box
-            _plot.draw_robot(robot, q, ax, frames=frames, legend=False, segments=_SEGMENTS)
+            draw_robot(robot, q, ax, frames=frames, legend=False, segments=_SEGMENTS)
             ax._armlab_bounds = None
-            _plot._update_bounds(ax, lo, hi, floor_z, zoom=0.92)  # room for the labels
+            update_bounds(ax, lo, hi, floor_z, zoom=0.92)  # room for the labels
             for txt, line in zip(texts, overlay_lines(robot, float(t), q, decimals=decimals)):
                 txt.set_text(line)
             writer.grab_frame(facecolor="white")

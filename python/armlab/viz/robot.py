@@ -1,0 +1,501 @@
+"""Drawings of the arm: in 3D from its design geometry (shaded faces, a colour per link, the floor and
+the arm's shadow), its frames as x/y/z triads, a flat side view on a 2D axes, and saved pictures.
+
+Coordinates are metres; the world frame is the floor frame of the model (``robot.base`` places frame 0
+in it). Angles shown in titles are in degrees (a display boundary), the API takes radians.
+
+>>> import matplotlib
+>>> matplotlib.use("Agg")
+>>> import armlab
+>>> from armlab import viz
+>>> robot = armlab.load("prrr")
+>>> ax = viz.draw_robot(robot, robot.pose("home"))
+>>> ax.name
+'3d'
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from matplotlib import patheffects
+from matplotlib.collections import PolyCollection
+from matplotlib.lines import Line2D
+from matplotlib.patches import Patch
+from mpl_toolkits.mplot3d.art3d import Line3DCollection
+
+from armlab import _arrays
+from armlab.errors import ArgumentError
+from armlab.viz.faces import (
+    SortedMesh3D,
+    face_normals,
+    over_box,
+    slice_parts,
+    split_at,
+    subdivide,
+)
+from armlab.viz.mesh import RobotMesh, coincident_groups, robot_mesh, robot_scale, transform_points
+from armlab.viz.style import (
+    AXIS_COLORS,
+    DEFAULT_VIEW,
+    body_names,
+    default_light,
+    draw_floor,
+    face_colors,
+    figure_paths,
+    link_colors,
+    new_3d_axes,
+    save_figure,
+    shade,
+    style_3d,
+    update_bounds,
+    view_vector,
+)
+
+__all__ = ["draw_robot", "plot_frames", "draw_robot_side", "save_robot_figure", "describe_q"]
+
+
+# ----------------------------------------------------------------------------------------------------
+# 3D drawing
+
+
+def _pyplot_3d_axes() -> Any:
+    """A 3D axes in a new pyplot figure (so that it shows in notebooks)."""
+    import matplotlib.pyplot as plt
+
+    fig = plt.figure(figsize=(7.0, 7.0))
+    return fig.add_subplot(projection="3d")
+
+
+def _axes_3d(ax: Any) -> Any:
+    """``ax``, checked to be a 3D axes, or a new one in a pyplot figure for None."""
+    if ax is None:
+        ax = _pyplot_3d_axes()
+    if ax.name != "3d":
+        raise ArgumentError("ax: expected a 3D Axes (projection='3d')")
+    return ax
+
+
+def _floor(ax: Any, mesh: RobotMesh, z_low: float, world: bool, shadow: bool) -> float:
+    """Draws the floor (with the arm's shadow when ``shadow``) and returns its height (m): z = 0 in
+    the world frame, or under the arm's lowest point ``z_low`` (m) in frame 0."""
+    floor_z = min(0.0 if world else z_low, z_low)
+    draw_floor(ax, floor_z, mesh.triangles if shadow else None)
+    return floor_z
+
+
+def _drawing_box(
+    robot: Any, q: np.ndarray, mesh: RobotMesh, world: bool, frames: bool, frame_scale: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """The box (3,), (3,) m holding the arm's triangles and, with ``frames``, the frames' axes."""
+    tris = mesh.triangles
+    lo = tris.reshape(-1, 3).min(axis=0) if len(tris) else np.zeros(3)
+    hi = tris.reshape(-1, 3).max(axis=0) if len(tris) else np.zeros(3)
+    if frames:
+        frames_all = np.asarray(robot.fk_all(q))
+        if world:
+            frames_all = robot.base @ frames_all
+        origins = frames_all[:, :3, 3]
+        lo = np.minimum(lo, origins.min(axis=0) - frame_scale)
+        hi = np.maximum(hi, origins.max(axis=0) + frame_scale)
+    return lo, hi
+
+
+def _flat_base_parts(mesh: RobotMesh, floor_z: float | None, size: float) -> np.ndarray:
+    """(M,) bool: the triangles of base parts lying flat on the floor (a plate), within 3 % of the
+    arm's size (m) above it."""
+    tris = mesh.triangles
+    flat = np.zeros(len(tris), bool)
+    if floor_z is None:
+        return flat
+    for k in np.unique(mesh.part[mesh.link == 0]):
+        sel = mesh.part == k
+        z = tris[sel][:, :, 2]
+        if z.min() >= floor_z - 1e-9 and z.max() <= floor_z + 0.03 * size:
+            flat |= sel
+    return flat
+
+
+def _cut_at_plate(t: np.ndarray, keep: list[np.ndarray], plate: np.ndarray):
+    """Cuts the triangles ``t`` off at the top of the plate's triangles ``plate`` inside its
+    footprint: the painter's sort cannot order faces that pass through each other (the column
+    standing in the plate)."""
+    fl = plate.reshape(-1, 3)
+    top = float(fl[:, 2].max())
+    box = (fl[:, :2].min(axis=0), fl[:, :2].max(axis=0))
+    t, keep = split_at(t, keep, t[:, :, 2] - top, over_box(t, box))
+    hidden = over_box(t, box) & (t[:, :, 2].max(axis=1) <= top + 1e-9)
+    return t[~hidden], [x[~hidden] for x in keep]
+
+
+def _add_arm_faces(
+    ax: Any,
+    mesh: RobotMesh,
+    rgb: np.ndarray,
+    light: np.ndarray,
+    alpha: float,
+    max_edge: float | None,
+    floor_z: float | None,
+    size: float,
+) -> None:
+    """The arm's faces as :class:`~armlab.viz.faces.SortedMesh3D` collections (gid
+    ``"armlab-robot"``): base parts lying flat on the floor a layer of their own under the rest,
+    every primitive cut across its long axis every ``max_edge`` m (default 1/8 of the arm's
+    ``size``, m) and split to at most 1.5 times that, shaded by ``light``. Small faces, aligned
+    between parallel parts, sort well by depth."""
+    edge = max_edge if max_edge is not None else size / 8.0
+    tris = mesh.triangles
+    normals = face_normals(tris)
+    eye = view_vector(ax.elev, ax.azim)
+    flat = _flat_base_parts(mesh, floor_z, size)
+    layers = [(flat, 1.8), (~flat, 2.0)] if flat.any() else [(~flat, 2.0)]
+    for sel, zorder in layers:
+        t, part = tris[sel], mesh.part[sel]
+        keep = [normals[sel], rgb[sel], mesh.bore[sel], part]
+        if zorder == 2.0 and flat.any():
+            t, keep = _cut_at_plate(t, keep, tris[flat])
+        t, keep = slice_parts(t, keep[:3], keep[3], mesh.axis, edge)
+        t, (nrm, face_rgb, bias) = subdivide(t, keep, 1.5 * edge)
+        face = shade(nrm, face_rgb, light, eye)
+        rgba = np.column_stack([face, np.full(len(face), alpha)])
+        poly = SortedMesh3D(
+            t,
+            rgba,
+            bias,
+            edges=alpha >= 1.0,  # face-coloured edges hide the seams; not when translucent
+            linewidths=0.35 if alpha >= 1.0 else 0.0,
+            zorder=zorder,
+        )
+        poly.set_gid("armlab-robot")
+        ax.add_collection3d(poly)
+
+
+def _link_legend(ax: Any, robot: Any, mesh: RobotMesh, rgb_of: list[np.ndarray]) -> None:
+    """A legend of the bodies drawn, in their colours (upper left)."""
+    names = body_names(robot)
+    handles = [
+        Patch(facecolor=rgb_of[b], edgecolor="none", label=names[b])
+        for b in sorted(set(mesh.link.tolist()))
+    ]
+    if handles:
+        leg = ax.legend(
+            handles=handles,
+            loc="upper left",
+            fontsize=8,
+            title="links",
+            title_fontsize=8,
+            frameon=True,
+            framealpha=0.9,
+        )
+        ax.add_artist(leg)
+
+
+def draw_robot(
+    robot: Any,
+    q: Any,
+    ax: Any = None,
+    *,
+    frames: bool = False,
+    frame_scale: float = 0.1,
+    alpha: float = 1.0,
+    colors: Any = None,
+    world: bool = True,
+    view: tuple[float, float] | None = DEFAULT_VIEW,
+    light: Any = None,
+    floor: bool = True,
+    shadow: bool = True,
+    legend: bool = True,
+    segments: int = 32,
+    sticks: bool | None = None,
+    max_edge: float | None = None,
+) -> Any:
+    """Draws the arm at ``q`` in 3D from its design geometry and returns the Axes.
+
+    Every link's shapes are meshed (:func:`~armlab.viz.mesh.robot_mesh`), placed by
+    ``robot.fk_all(q)`` (link frame i is ``fk_all(q)[i]``; the base shapes are in frame 0) and drawn
+    as flat faces shaded by a light (Blinn-Phong, :func:`~armlab.viz.style.shade`), one colour per
+    link. Links without shapes are drawn as sticks, so every DH robot draws. Axes are scaled equally
+    (1 m is as long on x, y and z), labelled in metres.
+
+    Args:
+        robot: an :class:`armlab.Robot`.
+        q: (n,) joint values, SI (m for prismatic joints, rad for revolute ones).
+        ax: a 3D Axes to draw into; None creates a new figure with pyplot (so it shows in notebooks).
+        frames: overlay the frames 0..n and P (:func:`plot_frames`), the convention named in the legend.
+        frame_scale: length of the frame axes, m.
+        alpha: opacity of the arm's faces (e.g. 0.35 to see the frames through it).
+        colors: None (the default palette), n colours for links 1..n, or a mapping with keys
+            ``"base"``, a link index 1..n or a link name.
+        world: world coordinates (``robot.base`` places frame 0; the floor is z = 0) or frame 0.
+        view: ``(elevation, azimuth)`` in degrees of the camera; None keeps the Axes' view.
+        light: (3,) direction towards the light in the plot's coordinates; default above and to the
+            left of the camera.
+        floor: draw the floor (the bottom pane, with its grid) at z = 0 (world) or below the arm
+            (frame 0).
+        shadow: draw the arm's shadow (cast straight down) on the floor.
+        legend: a legend of the links (and the frames' colours).
+        segments: sides of each circle in the meshes.
+        sticks: True draws every link as a stick figure, False never, None only links without shapes.
+        max_edge: m, the spacing at which each primitive is cut across its long axis (larger faces
+            are then split to at most 1.5 times it); default 1/8 of the arm's size. Small faces
+            keep the painter's depth sort right.
+
+    Returns:
+        The 3D Axes. The arm's faces are one ``Poly3DCollection`` with gid ``"armlab-robot"``.
+    """
+    if not (0.0 <= alpha <= 1.0):
+        raise ArgumentError(f"alpha: expected a number in [0, 1], got {alpha!r}")
+    ax = _axes_3d(ax)
+    q = np.array(_arrays.joint_array(q, robot.n), dtype=float)
+    mesh = robot_mesh(robot, q, world=world, segments=segments, sticks=sticks)
+    style_3d(ax)
+    # the arm is drawn over the floor and the frames over the arm (the painter's sort within the
+    # arm's faces stays), so ordering does not depend on mplot3d's per-artist depth guess
+    ax.computed_zorder = False
+    if view is not None:
+        ax.view_init(elev=view[0], azim=view[1])
+    rgb_of = link_colors(robot, colors)
+    lo, hi = _drawing_box(robot, q, mesh, world, frames, frame_scale)
+    floor_z = _floor(ax, mesh, float(lo[2]), world, shadow) if floor else None
+    if len(mesh.triangles):
+        materials = not (isinstance(colors, Mapping) and "base" in colors)
+        rgb = face_colors(mesh, rgb_of, materials)
+        lv = default_light(ax.elev, ax.azim) if light is None else np.asarray(light, float)
+        _add_arm_faces(ax, mesh, rgb, lv, alpha, max_edge, floor_z, float(np.max(hi - lo)))
+    if frames:
+        plot_frames(robot, q, ax, scale=frame_scale, world=world, legend=legend)
+    if legend:
+        _link_legend(ax, robot, mesh, rgb_of)
+    update_bounds(ax, lo, hi, floor_z)
+    return ax
+
+
+# ----------------------------------------------------------------------------------------------------
+# frames
+
+
+def _draw_triads(ax: Any, ts: np.ndarray, scale: float, linewidth: float) -> None:
+    """Each frame of ``ts`` (F, 4, 4) as x/y/z axes ``scale`` m long and a dot at its origin."""
+    segs, cols = [], []
+    for t in ts:
+        for k in range(3):
+            segs.append([t[:3, 3], t[:3, 3] + scale * t[:3, k]])
+            cols.append(AXIS_COLORS[k])
+    lines = Line3DCollection(segs, colors=cols, linewidths=linewidth, zorder=5.0)
+    lines.set_gid("armlab-frames")
+    lines.set_capstyle("round")
+    ax.add_collection3d(lines)
+    dots = ax.scatter(*ts[:, :3, 3].T, s=10, c="#222222", depthshade=False, zorder=5.1)
+    dots.set_gid("armlab-frames")
+
+
+def _label_frames(ax: Any, robot: Any, ts: np.ndarray, scale: float) -> None:
+    """The frame numbers 0..n and P beside their origins, frames at one origin sharing a label."""
+    names = [str(i) for i in range(robot.n + 1)] + ["P"]
+    o = ts[:, :3, 3]
+    tol = 1e-6 * max(robot_scale(robot), 1.0)
+    for g in coincident_groups([o], tol):
+        t = ts[g[0]]
+        away = -(t[:3, 0] + t[:3, 1]) - 0.3 * t[:3, 2]
+        away /= max(np.linalg.norm(away), 1e-12)
+        p = o[g[0]] + 0.45 * scale * away
+        txt = ax.text(
+            *p,
+            ", ".join(names[i] for i in g),
+            fontsize=9,
+            fontweight="bold",
+            color="#111111",
+            ha="center",
+            va="center",
+            zorder=6.0,
+        )
+        txt.set_path_effects([patheffects.withStroke(linewidth=3, foreground="white")])
+        txt.set_gid("armlab-frames")
+
+
+def _frames_legend(ax: Any, robot: Any) -> None:
+    """A legend of the axis colours, titled with the DH convention (upper right)."""
+    conv = robot.convention
+    title = f"DH frames ({conv} convention)" if conv != "general" else "joint frames (general)"
+    handles = [
+        Line2D([], [], color=c, linewidth=2.2, label=f"{a} axis")
+        for a, c in zip("xyz", AXIS_COLORS)
+    ]
+    leg = ax.legend(
+        handles=handles,
+        loc="upper right",
+        fontsize=8,
+        title=title,
+        title_fontsize=8,
+        frameon=True,
+        framealpha=0.9,
+    )
+    ax.add_artist(leg)
+
+
+def plot_frames(
+    robot: Any,
+    q: Any,
+    ax: Any = None,
+    *,
+    scale: float = 0.1,
+    world: bool = True,
+    labels: bool = True,
+    legend: bool = True,
+    linewidth: float = 2.2,
+) -> Any:
+    """Draws the frames 0..n and the tool frame P of ``robot.fk_all(q)`` as triads (x red, y green,
+    z blue, each ``scale`` m long), labelled 0..n and P (frames at one origin share a label, e.g.
+    "1, 2"), with the DH convention (``robot.convention``) named in the legend. Returns the Axes.
+
+    Args:
+        robot: an :class:`armlab.Robot`; q: (n,) joint values (m, rad).
+        ax: a 3D Axes (None: a new pyplot figure).
+        scale: m, length of each axis.
+        world: world coordinates (``robot.base @ T_0_i``) or frame 0.
+        labels: write the frame numbers.
+        legend: add a legend "DH frames (modified): x, y, z".
+        linewidth: points.
+    """
+    if ax is None:
+        ax = _pyplot_3d_axes()
+        style_3d(ax)
+    q = np.array(_arrays.joint_array(q, robot.n), dtype=float)
+    ts = np.asarray(robot.fk_all(q))
+    if world:
+        ts = robot.base @ ts
+    _draw_triads(ax, ts, scale, linewidth)
+    if labels:
+        _label_frames(ax, robot, ts, scale)
+    if legend:
+        _frames_legend(ax, robot)
+    return ax
+
+
+# ----------------------------------------------------------------------------------------------------
+# saved pictures
+
+
+def describe_q(robot: Any, q: Any) -> str:
+    """The joint values as text for a title: metres for prismatic joints, degrees for revolute ones
+    (e.g. ``"d1 = 0.300 m, θ2 = 0.0°, ..."``)."""
+    q = np.array(_arrays.joint_array(q, robot.n), dtype=float).reshape(-1)
+    parts = []
+    for name, jt, v in zip(robot.joint_names, robot.joint_types, q):
+        label = name.replace("theta", "θ") if name.startswith("theta") else name
+        if jt == "prismatic":
+            parts.append(f"{label} = {v:.3f} m")
+        else:
+            parts.append(f"{label} = {math.degrees(v):.1f}°")
+    return ", ".join(parts)
+
+
+def save_robot_figure(
+    robot: Any,
+    q: Any,
+    path: Any,
+    *,
+    title: str | bool | None = None,
+    figsize: tuple[float, float] = (7.0, 7.0),
+    dpi: float = 150,
+    **kw: Any,
+) -> list[Path]:
+    """Draws the arm (:func:`draw_robot`, keywords ``**kw``) in a new figure and writes it to ``path``
+    (one file name or several; PNG, SVG or PDF by suffix). ``title``: None for the robot's name and
+    joint values, False for none, or the text. ``figsize`` in inches. Returns the paths written."""
+    paths = figure_paths(path)
+    fig, ax = new_3d_axes(figsize)
+    draw_robot(robot, q, ax, **kw)
+    if title is None:
+        title = f"{robot.name}: {describe_q(robot, q)}"
+    if title:
+        ax.set_title(title, fontsize=10, pad=0)
+    fig.subplots_adjust(left=0.0, right=0.95, bottom=0.03, top=0.97)
+    return save_figure(fig, paths, dpi=dpi)
+
+
+# ----------------------------------------------------------------------------------------------------
+# 2D side view
+
+
+class _GroupAlpha:
+    """An agg filter that multiplies the alpha of an artist's rendered image by ``alpha``."""
+
+    def __init__(self, alpha: float) -> None:
+        self.alpha = float(alpha)
+
+    def __call__(self, image: np.ndarray, dpi: float) -> tuple[np.ndarray, int, int]:
+        out = np.array(image, copy=True)
+        out[..., 3] *= self.alpha  # straight (not premultiplied) RGBA
+        return out, 0, 0
+
+
+#: The plane of a side view: (u axis, v axis, depth axis, sign of depth away from the camera).
+_PLANES = {"xz": (0, 2, 1, 1.0), "yz": (1, 2, 0, -1.0), "xy": (0, 1, 2, -1.0)}
+
+
+def _turned_to_tool(robot: Any, q: np.ndarray, tris: np.ndarray, world: bool) -> np.ndarray:
+    """The triangles turned about frame 0's z axis until the tool point lies in the x-z half-plane
+    x >= 0 (of frame 0)."""
+    t0 = robot.base if world else np.eye(4)
+    local = transform_points(np.linalg.inv(t0), tris.reshape(-1, 3))
+    p_tool = robot.fk(q)[:3, 3]
+    ang = -math.atan2(p_tool[1], p_tool[0])
+    c, s = math.cos(ang), math.sin(ang)
+    rz = np.array([[c, -s, 0], [s, c, 0], [0, 0, 1.0]])
+    return transform_points(t0, local @ rz.T).reshape(-1, 3, 3)
+
+
+def draw_robot_side(
+    robot: Any,
+    q: Any,
+    ax: Any,
+    *,
+    plane: str = "xz",
+    alpha: float = 0.9,
+    colors: Any = None,
+    world: bool = True,
+    segments: int = 24,
+    zorder: float = 3.0,
+) -> Any:
+    """Draws the arm's geometry at ``q`` (n,) (m, rad) flattened onto a plane of a 2D Axes (a side
+    or top view, in metres), faces sorted far to near and shaded. ``plane``: ``"xz"`` (seen from
+    -y), ``"yz"`` (from +x), ``"xy"`` (from above), or ``"rz"``: the arm turned about frame 0's z
+    axis until its tool point lies in the x-z half-plane x >= 0, then seen from -y (for the
+    (radius, height) maps). Returns the Axes; the faces are a ``PolyCollection`` with gid
+    ``"armlab-robot"``."""
+    q = np.array(_arrays.joint_array(q, robot.n), dtype=float)
+    mesh = robot_mesh(robot, q, world=world, segments=segments)
+    tris = mesh.triangles
+    if plane == "rz":
+        tris = _turned_to_tool(robot, q, tris, world)
+        plane = "xz"
+    if plane not in _PLANES:
+        raise ArgumentError(f"plane: expected 'xz', 'yz', 'xy' or 'rz', got {plane!r}")
+    iu, iv, idepth, sign = _PLANES[plane]
+    view = np.zeros(3)
+    view[idepth] = -sign  # towards the camera
+    normals = face_normals(tris)
+    rgb = face_colors(mesh, link_colors(robot, colors))
+    light = view * 0.8 + np.array([-0.3, 0.0, 0.6]) if plane != "xy" else np.array([-0.4, -0.3, 1])
+    face = shade(normals, rgb, light, view)
+    front = normals @ view > 1e-9  # faces turned away are hidden behind the front ones
+    depth = tris[:, :, idepth].mean(axis=1) * sign  # larger is farther
+    order = np.argsort(-depth[front], kind="stable")
+    polys = tris[front][order][:, :, [iu, iv]]
+    rgba = np.column_stack([face[front][order], np.ones(len(order))])
+    pc = PolyCollection(
+        polys, facecolors=rgba, edgecolors=rgba, linewidths=0.2, zorder=zorder, antialiased=True
+    )
+    if alpha < 1.0:
+        # opacity of the drawing as a whole (faces drawn opaque, then faded together), so that
+        # overlapping faces do not add up to dark patches; vector output rasterizes this artist
+        pc.set_agg_filter(_GroupAlpha(alpha))
+    pc.set_gid("armlab-robot")
+    ax.add_collection(pc)
+    ax.autoscale_view()
+    return ax

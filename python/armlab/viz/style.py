@@ -1,0 +1,282 @@
+"""The look shared by every figure: the link palette and material colours, flat-face shading, the
+3D axes' style and framing (equal scaling, the floor and the arm's shadow), and saving figures.
+
+Colours are matplotlib colour strings or RGB triples in [0, 1]; lengths are metres; view angles
+``(elevation, azimuth)`` are degrees, as mplot3d takes them.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from matplotlib import colors as mcolors
+from matplotlib.figure import Figure
+from mpl_toolkits.mplot3d import Axes3D  # noqa: F401  (registers the "3d" projection)
+from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+
+from armlab.errors import ArgumentError
+
+__all__ = [
+    "PALETTE",
+    "BASE_COLOR",
+    "MATERIAL_COLORS",
+    "AXIS_COLORS",
+    "SHADOW_COLOR",
+    "DEFAULT_VIEW",
+    "FIGURE_SUFFIXES",
+    "link_colors",
+    "face_colors",
+    "body_names",
+    "view_vector",
+    "default_light",
+    "shade",
+    "figure_paths",
+    "save_figure",
+    "new_3d_axes",
+    "style_3d",
+    "update_bounds",
+    "draw_floor",
+]
+
+#: Link colours, link 1 first (muted, distinguishable, and readable in greyscale by lightness).
+PALETTE = (
+    "#4a7bb7",  # blue
+    "#e8903c",  # orange
+    "#53a06d",  # green
+    "#c9505f",  # red
+    "#8a6cbf",  # purple
+    "#3aa6b4",  # teal
+    "#b58a3f",  # ochre
+    "#d67fb6",  # pink
+)
+#: Colour of the fixed base (frame 0) geometry.
+BASE_COLOR = "#a9afb7"
+#: Colours of the base's shapes by their material name (other materials take ``BASE_COLOR``).
+MATERIAL_COLORS = {"steel": "#6e757e", "stainless_304": "#8b9299"}
+#: Colours of the frames' x, y and z axes: red, green, blue.
+AXIS_COLORS = ("#d62728", "#2ca02c", "#1f77b4")
+#: Colour of the arm's shadow on the floor.
+SHADOW_COLOR = "#d5d8dd"
+#: The camera of the 3D pictures: (elevation, azimuth) in degrees.
+DEFAULT_VIEW = (22.0, -58.0)
+#: The file suffixes :func:`save_figure` writes.
+FIGURE_SUFFIXES = (".png", ".svg", ".pdf")
+
+
+# ----------------------------------------------------------------------------------------------------
+# colours
+
+
+def link_colors(robot: Any, colors: Any) -> list[np.ndarray]:
+    """RGB (3,) in [0, 1] of the base (index 0) and links 1..n from ``colors``: None (the palette),
+    a sequence of n colours (links 1..n), or a mapping with keys "base", a link index 1..n or a link
+    name."""
+    out = [np.array(mcolors.to_rgb(BASE_COLOR))]
+    out += [np.array(mcolors.to_rgb(PALETTE[i % len(PALETTE)])) for i in range(robot.n)]
+    if colors is None:
+        return out
+    if isinstance(colors, Mapping):
+        for key, c in colors.items():
+            out[_body_index(robot, key)] = np.array(mcolors.to_rgb(c))
+        return out
+    seq = list(colors) if not isinstance(colors, str) else [colors]
+    if len(seq) != robot.n:
+        raise ArgumentError(
+            f"colors: expected {robot.n} colours (links 1..{robot.n}) or a mapping, got {len(seq)}"
+        )
+    for i, c in enumerate(seq):
+        out[i + 1] = np.array(mcolors.to_rgb(c))
+    return out
+
+
+def _body_index(robot: Any, key: Any) -> int:
+    """The body (0 the base, i link i) a key of a colour mapping names."""
+    names = {link.name: i + 1 for i, link in enumerate(robot.links)}
+    if key == "base":
+        return 0
+    if isinstance(key, (int, np.integer)) and 0 <= key <= robot.n:
+        return int(key)
+    if key in names:
+        return names[key]
+    raise ArgumentError(
+        f"colors: unknown key {key!r}; expected 'base', 1..{robot.n} or a link name {sorted(names)}"
+    )
+
+
+def face_colors(mesh: Any, rgb_of: list[np.ndarray], materials: bool = True) -> np.ndarray:
+    """(M, 3) RGB of each triangle of a :class:`~armlab.viz.mesh.RobotMesh`: its body's colour from
+    ``rgb_of`` (:func:`link_colors`), and with ``materials`` the base's shapes of a known material
+    in that material's colour (:data:`MATERIAL_COLORS`)."""
+    rgb = np.array([rgb_of[b] for b in mesh.link])
+    if materials:
+        for k in np.flatnonzero(mesh.link == 0):
+            if mesh.material[k] in MATERIAL_COLORS:
+                rgb[k] = mcolors.to_rgb(MATERIAL_COLORS[mesh.material[k]])
+    return rgb
+
+
+def body_names(robot: Any) -> list[str]:
+    """The names of the base and links 1..n for legends ("link i" for an unnamed link)."""
+    names = ["base"]
+    for i, link in enumerate(robot.links):
+        names.append(link.name or f"link {i + 1}")
+    return names
+
+
+# ----------------------------------------------------------------------------------------------------
+# shading
+
+
+def view_vector(elev: float, azim: float) -> np.ndarray:
+    """(3,) unit vector from the scene towards a camera at (elev, azim) degrees (mplot3d's
+    convention)."""
+    e, a = math.radians(elev), math.radians(azim)
+    return np.array([math.cos(e) * math.cos(a), math.cos(e) * math.sin(a), math.sin(e)])
+
+
+def default_light(elev: float, azim: float) -> np.ndarray:
+    """(3,) direction towards a key light above the camera at (elev, azim) degrees and to its left."""
+    return view_vector(min(elev + 35.0, 80.0), azim - 40.0)
+
+
+def shade(
+    normals: np.ndarray,
+    rgb: np.ndarray,
+    light: Any,
+    view: Any,
+    *,
+    ambient: float = 0.38,
+    diffuse: float = 0.62,
+    specular: float = 0.22,
+    shininess: float = 28.0,
+) -> np.ndarray:
+    """Blinn-Phong shading of flat faces: ``rgb (ambient + diffuse max(n.l, 0)) + specular
+    max(n.h, 0)^shininess`` with ``h`` the half vector of the light ``l`` and the view ``v``, plus a
+    weak fill light from the opposite side so no face is black.
+
+    Args:
+        normals: (M, 3) unit outward normals.
+        rgb: (M, 3) base colours in [0, 1].
+        light: (3,) direction towards the light. view: (3,) direction towards the camera.
+
+    Returns:
+        (M, 3) shaded colours in [0, 1].
+    """
+    lv = np.asarray(light, float)
+    lv = lv / np.linalg.norm(lv)
+    vv = np.asarray(view, float)
+    vv = vv / np.linalg.norm(vv)
+    h = lv + vv
+    h = h / np.linalg.norm(h)
+    fill = np.array([-lv[0], -lv[1], 0.3])
+    fill /= np.linalg.norm(fill)
+    lam = np.clip(normals @ lv, 0.0, 1.0)
+    lam_fill = np.clip(normals @ fill, 0.0, 1.0)
+    spec = np.clip(normals @ h, 0.0, 1.0) ** shininess
+    intensity = ambient + diffuse * lam + 0.15 * lam_fill
+    out = rgb * intensity[:, None] + specular * spec[:, None]
+    return np.clip(out, 0.0, 1.0)
+
+
+# ----------------------------------------------------------------------------------------------------
+# files
+
+
+def figure_paths(path: Any) -> list[Path]:
+    """``path`` (a file name or several) as a list of paths, each checked to end in one of
+    :data:`FIGURE_SUFFIXES`."""
+    items = [path] if isinstance(path, (str, Path)) else list(path)
+    out = []
+    for p in items:
+        p = Path(p)
+        if p.suffix.lower() not in FIGURE_SUFFIXES:
+            raise ArgumentError(
+                f"path {str(p)!r}: expected a file name ending in one of {FIGURE_SUFFIXES}"
+            )
+        out.append(p)
+    return out
+
+
+def save_figure(fig: Any, path: Any, *, dpi: float = 150) -> list[Path]:
+    """Writes ``fig`` to ``path`` (a file name or several), the format from each suffix (.png, .svg,
+    .pdf); creates missing folders. Returns the paths written."""
+    out = figure_paths(path)
+    for p in out:
+        p.parent.mkdir(parents=True, exist_ok=True)
+        fig.savefig(p, dpi=dpi, format=p.suffix.lower()[1:], facecolor="white")
+    return out
+
+
+# ----------------------------------------------------------------------------------------------------
+# 3D axes
+
+
+def new_3d_axes(figsize: tuple[float, float] = (7.0, 7.0)) -> tuple[Figure, Any]:
+    """A new :class:`~matplotlib.figure.Figure` (no pyplot state) of ``figsize`` inches and its 3D
+    axes."""
+    fig = Figure(figsize=figsize)
+    ax = fig.add_subplot(projection="3d")
+    return fig, ax
+
+
+def style_3d(ax: Any) -> None:
+    """Labels in metres, light panes, a thin grid and small ticks on a 3D axes."""
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.set_zlabel("z (m)")
+    for axis in (ax.xaxis, ax.yaxis, ax.zaxis):
+        axis.set_pane_color((0.975, 0.977, 0.98, 1.0))
+        axis._axinfo["grid"].update(color=(0.86, 0.87, 0.89, 1.0), linewidth=0.6)
+        axis.label.set_size(9)
+    ax.tick_params(labelsize=7.5, pad=1)
+
+
+def update_bounds(
+    ax: Any, lo: np.ndarray, hi: np.ndarray, floor_z: float | None, zoom: float = 1.0
+) -> None:
+    """Grows the axes' armlab bounding box by the box ``lo``..``hi`` (3,) m and sets equal scaling
+    on all three axes (1 m as long on x, y and z), the z range from the floor ``floor_z`` (m) when
+    given. ``ax._armlab_bounds = None`` starts the box afresh."""
+    old = getattr(ax, "_armlab_bounds", None)
+    if old is not None:
+        lo = np.minimum(lo, old[0])
+        hi = np.maximum(hi, old[1])
+    ax._armlab_bounds = (lo, hi)
+    lo, hi = lo.copy(), hi.copy()
+    if floor_z is not None:
+        lo[2] = min(lo[2], floor_z)
+    span = hi - lo
+    size = max(float(span.max()), 1e-6)
+    pad = 0.06 * size
+    # xy square (turning the view then keeps the frame), z its own height; equal scaling throughout
+    centre = (lo + hi) / 2.0
+    half_xy = max(span[0], span[1]) / 2.0 + pad
+    zlo = lo[2] if floor_z is not None and abs(lo[2] - floor_z) < 1e-12 else lo[2] - pad
+    zhi = hi[2] + pad
+    ax.set_xlim(centre[0] - half_xy, centre[0] + half_xy)
+    ax.set_ylim(centre[1] - half_xy, centre[1] + half_xy)
+    ax.set_zlim(zlo, zhi)
+    ax.set_box_aspect((2 * half_xy, 2 * half_xy, zhi - zlo), zoom=zoom)
+
+
+def draw_floor(ax: Any, z: float, tris: np.ndarray | None) -> None:
+    """The floor: the bottom pane of the axes (at ``z`` m, its grid at the tick positions) tinted,
+    and the shadow of the triangles ``tris`` (M, 3, 3) m cast straight down onto it (None: none)."""
+    ax.zaxis.set_pane_color((0.925, 0.933, 0.945, 1.0))
+    if tris is None or not len(tris):
+        return
+    above = tris[:, :, 2].max(axis=1) > z + 1e-6
+    flat = tris[above].copy()
+    flat[:, :, 2] = z
+    area = np.cross(flat[:, 1] - flat[:, 0], flat[:, 2] - flat[:, 0])[:, 2]
+    flat = flat[np.abs(area) > 1e-12]  # only faces with an area seen from above
+    if len(flat):
+        shadow = Poly3DCollection(
+            flat, facecolors=SHADOW_COLOR, edgecolors=SHADOW_COLOR, linewidths=0.3, zorder=0.6
+        )
+        shadow.set_gid("armlab-shadow")
+        ax.add_collection3d(shadow)

@@ -1,0 +1,156 @@
+"""Figures over time of a simulated :class:`armlab.Trajectory`: each joint's response against its
+reference, grids of positions, velocities, efforts and errors, and the tool point's path in 3D.
+
+Times are seconds; revolute joints are shown in degrees (deg/s, deg/s²), prismatic ones in metres
+(m/s, m/s²), efforts in N m and N. Each function returns a :class:`~matplotlib.figure.Figure` and
+saves it to ``path`` (PNG/SVG/PDF by suffix, or a list of paths) when given.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+from matplotlib.figure import Figure
+from mpl_toolkits.mplot3d.art3d import Line3DCollection
+
+from armlab.errors import ArgumentError
+from armlab.viz.robot import draw_robot
+from armlab.viz.style import PALETTE, new_3d_axes, save_figure
+
+__all__ = ["plot_joint_responses", "plot_trajectory", "plot_tool_path"]
+
+
+def _joint_scale(robot: Any, i: int, quantity: str) -> tuple[float, str]:
+    """Display factor and unit of joint i for a quantity: revolute angles in degrees."""
+    prismatic = robot.joint_types[i] == "prismatic"
+    if quantity in ("q", "q_ref", "error"):
+        return (1.0, "m") if prismatic else (180.0 / math.pi, "deg")
+    if quantity in ("qd", "qd_ref"):
+        return (1.0, "m/s") if prismatic else (180.0 / math.pi, "deg/s")
+    if quantity == "qdd":
+        return (1.0, "m/s²") if prismatic else (180.0 / math.pi, "deg/s²")
+    if quantity == "tau":
+        return (1.0, "N") if prismatic else (1.0, "N m")
+    raise ArgumentError(f"quantity: expected q, qd, qdd, tau or error, got {quantity!r}")
+
+
+_TITLES = {
+    "q": "position",
+    "qd": "velocity",
+    "qdd": "acceleration",
+    "tau": "effort",
+    "error": "error q_ref - q",
+}
+
+
+def plot_joint_responses(
+    traj: Any, path: Any = None, *, title: str | None = None, band: float = 0.02
+) -> Figure:
+    """Each joint's position against its reference over time (what the report shows as its Simulink
+    scopes Scope0..Scope3), one panel per joint, with the settling band of ``band`` (fraction of the
+    step) around the final reference. Revolute joints in degrees, prismatic in metres. Saved to
+    ``path`` (PNG/SVG/PDF by suffix, or a list of paths) when given."""
+    robot, t = traj.robot, traj.t
+    n = traj.n
+    cols = 2 if n > 1 else 1
+    rows = math.ceil(n / cols)
+    fig = Figure(figsize=(6.0 * cols, 2.8 * rows + 0.6), layout="constrained")
+    axes = np.atleast_1d(fig.subplots(rows, cols, squeeze=False)).ravel()
+    for i in range(n):
+        ax = axes[i]
+        s, unit = _joint_scale(robot, i, "q")
+        color = PALETTE[(i + 1) % len(PALETTE)]
+        ax.plot(t, traj.q_ref[:, i] * s, color="0.35", ls="--", lw=1.2, label="reference")
+        ax.plot(t, traj.q[:, i] * s, color=color, lw=1.8, label=robot.joint_names[i])
+        final, start = traj.q_ref[-1, i], traj.q[0, i]
+        if final != start:
+            w = band * abs(final - start) * s
+            ax.axhspan(
+                final * s - w,
+                final * s + w,
+                color=color,
+                alpha=0.12,
+                lw=0,
+                label=f"±{band:.0%} band",
+            )
+        ax.set_title(
+            f"Scope{i}: {robot.joint_names[i]} ({robot.joint_types[i]})", fontsize=10, loc="left"
+        )
+        ax.set_xlabel("t (s)")
+        ax.set_ylabel(f"{robot.joint_names[i]} ({unit})")
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=8, loc="best")
+    for ax in axes[n:]:
+        ax.set_visible(False)
+    fig.suptitle(title or f"{robot.name}: joint positions and references", fontsize=12)
+    if path is not None:
+        save_figure(fig, path)
+    return fig
+
+
+def plot_trajectory(
+    traj: Any,
+    path: Any = None,
+    *,
+    quantities: Sequence[str] = ("q", "qd", "tau", "error"),
+    title: str | None = None,
+) -> Figure:
+    """A grid of time plots: one row per quantity ("q", "qd", "qdd", "tau", "error"), one column per
+    joint, references dashed where they exist. Saved to ``path`` when given."""
+    robot, t, n = traj.robot, traj.t, traj.n
+    for qty in quantities:
+        _joint_scale(robot, 0, qty)  # rejects unknown quantities before drawing
+    fig = Figure(figsize=(3.4 * n, 2.3 * len(quantities) + 0.6), layout="constrained")
+    axes = fig.subplots(len(quantities), n, squeeze=False, sharex=True)
+    for r, qty in enumerate(quantities):
+        data = traj.error if qty == "error" else getattr(traj, qty)
+        ref = {"q": traj.q_ref, "qd": traj.qd_ref}.get(qty)
+        for i in range(n):
+            ax = axes[r, i]
+            s, unit = _joint_scale(robot, i, qty)
+            color = PALETTE[(i + 1) % len(PALETTE)]
+            if ref is not None:
+                ax.plot(t, ref[:, i] * s, color="0.35", ls="--", lw=1.0)
+            ax.plot(t, data[:, i] * s, color=color, lw=1.4)
+            if qty == "tau" and math.isfinite(robot.effort_limits[i]):
+                for sign in (-1, 1):
+                    ax.axhline(sign * robot.effort_limits[i], color="0.6", lw=0.8, ls=":")
+            ax.grid(True, alpha=0.3)
+            if r == 0:
+                ax.set_title(robot.joint_names[i], fontsize=10)
+            if r == len(quantities) - 1:
+                ax.set_xlabel("t (s)")
+            ax.set_ylabel(f"{_TITLES.get(qty, qty)} ({unit})", fontsize=8)
+    fig.suptitle(title or f"{robot.name}: simulated trajectory", fontsize=12)
+    if path is not None:
+        save_figure(fig, path)
+    return fig
+
+
+def plot_tool_path(
+    traj: Any, path: Any = None, *, every: int | None = None, title: str | None = None
+) -> Figure:
+    """The tool point's path in 3D (world frame), coloured by time, over the arm drawn at its first
+    (faint) and last pose. Saved to ``path`` when given."""
+    robot = traj.robot
+    fig, ax = new_3d_axes((7.0, 7.0))
+    draw_robot(robot, traj.q[0], ax=ax, alpha=0.25, legend=False)
+    draw_robot(robot, traj.q[-1], ax=ax, legend=False)
+    p = (robot.base @ traj.tool_pose)[:, :3, 3]
+    k = max(1, every or len(p) // 1500)
+    pts = p[::k]
+    seg = np.stack([pts[:-1], pts[1:]], axis=1)
+    import matplotlib.cm as cm
+
+    lc = Line3DCollection(seg, colors=cm.viridis(np.linspace(0, 1, len(seg))), linewidths=2.2)
+    ax.add_collection3d(lc)
+    ax.scatter(*pts[0], color=cm.viridis(0.0), s=30, label=f"start t = {traj.t[0]:.2f} s")
+    ax.scatter(*pts[-1], color=cm.viridis(1.0), s=30, label=f"end t = {traj.t[-1]:.2f} s")
+    ax.legend(loc="upper left", fontsize=8)
+    ax.set_title(title or f"{robot.name}: tool path", fontsize=12)
+    if path is not None:
+        save_figure(fig, path)
+    return fig
