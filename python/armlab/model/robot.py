@@ -26,6 +26,7 @@ from armlab import ik as _ik
 from armlab.errors import LimitError, ModelError, ShapeError, did_you_mean
 from armlab.ik import IkBatchResult, IkResult
 from armlab.model import design as _design
+from armlab.model.compiled import CompiledMethod, bind_compiled
 
 __all__ = [
     "DHRow",
@@ -334,16 +335,7 @@ class Robot:
         ):
             arr.flags.writeable = False
         self._core = self._build_core()
-        # The hot kinematics calls go straight to the compiled core (it accepts the same arguments
-        # and checks them): the instance attributes shadow the documented methods of the class.
-        self.fk = self._core.fk
-        self.fk_all = self._core.fk_all
-        self.jacobian = self._core.jacobian
-        # So do the dynamics calls, when the robot has inertial parameters (without, the methods of
-        # the class raise ModelError).
-        if self.has_inertia:
-            for name in self._DYNAMICS_CALLS:
-                setattr(self, name, getattr(self._core, name))
+        bind_compiled(self)
 
     # ------------------------------------------------------------------ construction
 
@@ -641,21 +633,12 @@ class Robot:
 
     # ------------------------------------------------------------------ kinematics
 
-    def fk(self, q: Any, *, out: np.ndarray | None = None) -> np.ndarray:
-        """Tool pose ``T_0_P``: (4, 4) for ``q`` (n,), (N, 4, 4) for a batch ``q`` (N, n). SI units.
-        Joint limits are not enforced here (see :meth:`check_limits`).
-
-        ``out``: optionally, a float64 C-contiguous array of the result's shape to write into (and
-        return) instead of a new one, e.g. to reuse one buffer across calls of a batch."""
-        return self._core.fk(q, out=out)
-
-    def fk_all(self, q: Any, *, out: np.ndarray | None = None) -> np.ndarray:
-        """Every frame: (n + 2, 4, 4) = ``T_0_0`` (identity), ``T_0_1`` .. ``T_0_n`` (the link frames of the
-        model's convention) and the tool ``T_0_P``; (N, n + 2, 4, 4) for a batch.
-
-        ``out``: optionally, a float64 C-contiguous array of the result's shape to write into (and
-        return) instead of a new one, e.g. to reuse one buffer across calls of a batch."""
-        return self._core.fk_all(q, out=out)
+    # The compiled core's methods (armlab.model.compiled): bound on each robot, documented by the
+    # core. Each takes q of shape (n,) or a batch (N, n) and runs batches in parallel.
+    fk = CompiledMethod()
+    fk_all = CompiledMethod()
+    jacobian = CompiledMethod()
+    jacobian_dot_qd = CompiledMethod()
 
     def link_poses(self, q: Any) -> np.ndarray:
         """Poses ``T_0_i`` of the link frames i = 1..n: (n, 4, 4), or (N, n, 4, 4) for a batch."""
@@ -664,21 +647,6 @@ class Robot:
     def world_pose(self, q: Any) -> np.ndarray:
         """Tool pose in the world frame, ``base @ T_0_P``: (4, 4) or (N, 4, 4)."""
         return self.base @ self.fk(q)
-
-    def jacobian(self, q: Any, frame: str = "base", *, out: np.ndarray | None = None) -> np.ndarray:
-        """Geometric Jacobian of the tool point, linear rows first: ``[v_P; w] = J qd``.
-
-        ``frame="base"``: axes of frame 0 (Corke's ``jacob0``); ``frame="tool"``: axes of the tool frame
-        (``jacobe``). Shape (6, n), or (N, 6, n) for a batch. Units: m/rad or 1 (prismatic rows).
-
-        ``out``: optionally, a float64 C-contiguous array of the result's shape to write into (and
-        return) instead of a new one, e.g. to reuse one buffer across calls of a batch."""
-        return self._core.jacobian(q, frame, out=out)
-
-    def jacobian_dot_qd(self, q: Any, qd: Any, frame: str = "base") -> np.ndarray:
-        """``Jdot(q, qd) @ qd``, shape (6,): the tool's linear (m/s^2) and angular (rad/s^2) acceleration
-        at ``qdd = 0``, so that ``[a_P; alpha] = J qdd + Jdot qd``; batches of (N, n) give (N, 6)."""
-        return self._core.jacobian_dot_qd(q, qd, frame)
 
     def manipulability(self, q: Any, axes: str = "all") -> np.ndarray | float:
         """Yoshikawa's manipulability: the product of the singular values of the Jacobian rows chosen by
@@ -746,135 +714,17 @@ class Robot:
         return self.poses[name].copy()
 
     # ------------------------------------------------------------------ dynamics
-    # Each method is one call into the compiled core (armlab._core), which accepts any array-like
-    # input of shape (n,) or (N, n) and runs batches in parallel without the GIL. The equation of
-    # motion is tau = M(q) qdd + C(q, qd) qd + g(q) - J(q)^T f_tool (see the Robot class docstring).
-
-    _DYNAMICS_CALLS = (
-        "rnea",
-        "mass_matrix",
-        "coriolis",
-        "gravity",
-        "bias",
-        "forward_dynamics",
-        "inverse_mass_matrix",
-        "kinetic_energy",
-        "potential_energy",
-    )
-
-    def _no_inertia(self) -> ModelError:
-        return ModelError(
-            f"{self.name}: the robot has no inertial parameters (links without mass, CoM and "
-            "inertia), so it has no dynamics; give masses, coms and inertias (Robot.from_dh) or "
-            "link shapes in the model file"
-        )
-
-    def rnea(
-        self,
-        q: Any,
-        qd: Any,
-        qdd: Any,
-        f_tool: Any = None,
-        *,
-        friction: bool = True,
-        out: np.ndarray | None = None,
-    ) -> np.ndarray:
-        """Inverse dynamics by the recursive Newton-Euler algorithm (Featherstone 2008, Table 5.1):
-        ``tau = M(q) qdd + C(q, qd) qd + g(q) - J(q)^T f_tool``, plus the drives' reflected rotor
-        inertia ``armature qdd`` and joint friction ``friction(qd)`` (both zero unless the model file
-        sets them); ``friction=False`` gives the rigid-body torque alone.
-
-        ``q`` (m, rad), ``qd`` (m/s, rad/s), ``qdd`` (m/s^2, rad/s^2): shape (n,), or (N, n) for a
-        batch (all the same shape). ``f_tool``: optional wrench ``[f; n]`` (N, N m) that the
-        environment applies to the tool point P, in base axes with the moment about P, shape (6,)
-        or (N, 6); ``J`` is :meth:`jacobian` (base axes, linear rows first). Returns ``tau`` (N m for
-        revolute, N for prismatic joints), shape (n,) or (N, n).
-
-        ``out``: optionally, a float64 C-contiguous array of the result's shape to write into (and
-        return) instead of a new one, e.g. to reuse one buffer across calls of a batch."""
-        if not self.has_inertia:
-            raise self._no_inertia()
-        return self._core.rnea(q, qd, qdd, f_tool, friction=friction, out=out)
-
-    def mass_matrix(self, q: Any, *, out: np.ndarray | None = None) -> np.ndarray:
-        """Joint-space mass matrix ``M(q)`` by the composite-rigid-body algorithm (Featherstone
-        2008, Table 6.2): symmetric positive definite, shape (n, n), or (N, n, n) for ``q`` of
-        shape (N, n). Units kg, kg m or kg m^2 by joint pair.
-
-        ``out``: optionally, a float64 C-contiguous array of the result's shape to write into (and
-        return) instead of a new one, e.g. to reuse one buffer across calls of a batch."""
-        if not self.has_inertia:
-            raise self._no_inertia()
-        return self._core.mass_matrix(q, out=out)
-
-    def coriolis(self, q: Any, qd: Any, *, out: np.ndarray | None = None) -> np.ndarray:
-        """Coriolis matrix ``C(q, qd)``, consistent with the Christoffel symbols of ``M`` (so
-        ``Mdot - 2C`` is skew-symmetric; Echeandia and Wensing 2021); ``C @ qd`` is the Coriolis and
-        centrifugal torque. Shape (n, n), or (N, n, n) for a batch.
-
-        ``out``: optionally, a float64 C-contiguous array of the result's shape to write into (and
-        return) instead of a new one, e.g. to reuse one buffer across calls of a batch."""
-        if not self.has_inertia:
-            raise self._no_inertia()
-        return self._core.coriolis(q, qd, out=out)
-
-    def gravity(self, q: Any, *, out: np.ndarray | None = None) -> np.ndarray:
-        """Gravity torque ``g(q)``: the joint torques (N m) and forces (N) that hold the arm still
-        against ``gravity_vector``, ``rnea(q, 0, 0)``. Shape (n,), or (N, n) for a batch.
-
-        ``out``: optionally, a float64 C-contiguous array of the result's shape to write into (and
-        return) instead of a new one, e.g. to reuse one buffer across calls of a batch."""
-        if not self.has_inertia:
-            raise self._no_inertia()
-        return self._core.gravity(q, out=out)
-
-    def bias(self, q: Any, qd: Any, *, out: np.ndarray | None = None) -> np.ndarray:
-        """Bias torque ``C(q, qd) qd + g(q)`` = ``rnea(q, qd, 0)`` (N m, N). Shape (n,), or (N, n)
-        for a batch.
-
-        ``out``: optionally, a float64 C-contiguous array of the result's shape to write into (and
-        return) instead of a new one, e.g. to reuse one buffer across calls of a batch."""
-        if not self.has_inertia:
-            raise self._no_inertia()
-        return self._core.bias(q, qd, out=out)
-
-    def forward_dynamics(
-        self, q: Any, qd: Any, tau: Any, f_tool: Any = None, *, out: np.ndarray | None = None
-    ) -> np.ndarray:
-        """Forward dynamics by the articulated-body algorithm (Featherstone 2008, Table 7.1), which
-        never forms or inverts ``M``: ``qdd = M^-1 (tau - C qd - g + J^T f_tool)`` (m/s^2,
-        rad/s^2). ``q``, ``qd``, ``tau`` of shape (n,) or (N, n); ``f_tool`` as in :meth:`rnea`.
-        Returns shape (n,) or (N, n).
-
-        ``out``: optionally, a float64 C-contiguous array of the result's shape to write into (and
-        return) instead of a new one, e.g. to reuse one buffer across calls of a batch."""
-        if not self.has_inertia:
-            raise self._no_inertia()
-        return self._core.forward_dynamics(q, qd, tau, f_tool, out=out)
-
-    def inverse_mass_matrix(self, q: Any, *, out: np.ndarray | None = None) -> np.ndarray:
-        """``M(q)^-1`` by a Cholesky factorisation of ``M``: shape (n, n), or (N, n, n). For
-        accelerations use :meth:`forward_dynamics` instead.
-
-        ``out``: optionally, a float64 C-contiguous array of the result's shape to write into (and
-        return) instead of a new one, e.g. to reuse one buffer across calls of a batch."""
-        if not self.has_inertia:
-            raise self._no_inertia()
-        return self._core.inverse_mass_matrix(q, out=out)
-
-    def kinetic_energy(self, q: Any, qd: Any) -> float | np.ndarray:
-        """Kinetic energy ``1/2 qd^T M(q) qd`` (J): a float, or (N,) for a batch."""
-        if not self.has_inertia:
-            raise self._no_inertia()
-        return self._core.kinetic_energy(q, qd)
-
-    def potential_energy(self, q: Any) -> float | np.ndarray:
-        """Gravitational potential energy ``-sum_i m_i gravity_vector . c_i(q)`` (J), with ``c_i`` the
-        centre of mass of link i in frame 0 (zero for masses at the frame-0 origin), so that
-        ``gravity(q) = dV/dq``. A float, or (N,) for a batch."""
-        if not self.has_inertia:
-            raise self._no_inertia()
-        return self._core.potential_energy(q)
+    # The compiled core's methods (see the class docstring for the equation of motion), bound only
+    # on robots with inertial parameters; on others they raise ModelError.
+    rnea = CompiledMethod(needs_inertia=True)
+    mass_matrix = CompiledMethod(needs_inertia=True)
+    coriolis = CompiledMethod(needs_inertia=True)
+    gravity = CompiledMethod(needs_inertia=True)
+    bias = CompiledMethod(needs_inertia=True)
+    forward_dynamics = CompiledMethod(needs_inertia=True)
+    inverse_mass_matrix = CompiledMethod(needs_inertia=True)
+    kinetic_energy = CompiledMethod(needs_inertia=True)
+    potential_energy = CompiledMethod(needs_inertia=True)
 
     # ------------------------------------------------------------------ inverse kinematics
     # (methods that call the core's IK through armlab.ik: ik, ik_numeric, ik_position)
