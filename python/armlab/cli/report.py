@@ -10,14 +10,11 @@ from pathlib import Path
 from typing import Annotated
 
 import typer
-from rich.console import Console
+
+from armlab.cli._common import fail, load_robot
+from armlab.errors import ArmlabError
 
 __all__ = ["report", "register"]
-
-
-def _fail(msg: str) -> None:
-    Console(stderr=True).print(f"[bold red]error:[/] {msg}", highlight=False)
-    raise typer.Exit(2)
 
 
 def report(
@@ -39,19 +36,13 @@ def report(
     """Write the HTML report of the PRRR design report redone (design, kinematics, inverse
     kinematics, singularities, dynamics, agreement with Pinocchio and MuJoCo, PD control, errata):
     one self-contained page. Prints its path."""
-    import armlab
-    from armlab.errors import ArmlabError
-
-    try:
-        r = armlab.load(robot)
-    except ArmlabError as e:
-        _fail(str(e))
     from armlab.report import build_report
 
+    r = load_robot(robot)
     try:
         path = build_report(r, out, quick=quick)
     except (ArmlabError, OSError) as e:
-        _fail(str(e))
+        fail(str(e))
     typer.echo(str(path))
 
 

@@ -1,0 +1,111 @@
+"""The page as HTML: the jinja2 templates in ``templates/`` (the document, a numbered table, a
+numbered figure; autoescaped, so the fragments the sections write are passed as
+:class:`markupsafe.Markup`), the style sheet ``templates/page.css``, and :class:`Page`, which numbers
+the figures and tables and collects the subsections and timings while the sections are written."""
+
+from __future__ import annotations
+
+import base64
+import io
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from jinja2 import Environment, FileSystemLoader
+from markupsafe import Markup
+
+from armlab.report.format import esc, slug, strip_tags
+
+__all__ = ["Page", "render_document"]
+
+_TEMPLATES = Path(__file__).resolve().parent / "templates"
+_ENV = Environment(
+    loader=FileSystemLoader(_TEMPLATES),
+    autoescape=True,
+    trim_blocks=True,
+    lstrip_blocks=True,
+    keep_trailing_newline=True,
+)
+
+
+@dataclass
+class Page:
+    """What the builder accumulates: numbered figures and tables, subsections, timings (s).
+
+    ``quick``: the quick build (fewer samples); ``dpi``: the resolution of the figures."""
+
+    quick: bool
+    dpi: int
+    figures: int = 0
+    tables: int = 0
+    subsections: dict[str, list[tuple[str, str]]] = field(default_factory=dict)
+    timings: list[tuple[str, float]] = field(default_factory=list)
+    current: str = ""
+
+    def h3(self, title: str, ident: str | None = None) -> str:
+        """A subsection heading of the current section, listed in the contents."""
+        ident = ident or f"{self.current}-{slug(title)}"
+        self.subsections.setdefault(self.current, []).append((ident, title))
+        return f'<h3 id="{esc(ident)}">{esc(title)}</h3>\n'
+
+    def figure(
+        self, fig: Any, ident: str, caption: str, *, dpi: int | None = None, alt: str = ""
+    ) -> str:
+        """The next numbered figure: the matplotlib figure ``fig`` as an embedded PNG, with the
+        ``caption`` (HTML) and ``alt`` text (the caption's text when empty)."""
+        self.figures += 1
+        buf = io.BytesIO()
+        fig.savefig(buf, format="png", dpi=dpi or self.dpi, facecolor="white")
+        return _ENV.get_template("figure.html.j2").render(
+            ident=ident,
+            png_base64=base64.b64encode(buf.getvalue()).decode("ascii"),
+            alt=alt or strip_tags(caption),
+            number=self.figures,
+            caption=Markup(caption),
+        )
+
+    def table(
+        self,
+        ident: str,
+        caption: str,
+        header: Sequence[str],
+        rows: Sequence[str],
+        *,
+        cls: str = "",
+        head_html: str | None = None,
+    ) -> str:
+        """The next numbered table. ``rows`` are ready ``<tr>...</tr>`` strings; ``header`` the
+        header cells (HTML), or ``head_html`` the whole header (``""``: none)."""
+        self.tables += 1
+        return _ENV.get_template("table.html.j2").render(
+            number=self.tables,
+            caption=Markup(caption),
+            ident=ident,
+            cls=cls,
+            header=[Markup(h) for h in header],
+            head_html=None if head_html is None else Markup(head_html),
+            rows=[Markup(r) for r in rows],
+        )
+
+
+def render_document(
+    *,
+    title: str,
+    version: str,
+    robot_name: str,
+    sections: Sequence[tuple[str, str, str]],
+    subsections: dict[str, list[tuple[str, str]]],
+) -> str:
+    """The whole page: ``sections`` are ``(id, title, body HTML)`` in order, ``subsections`` the
+    ``(id, title)`` of each section's subsections for the contents."""
+    return _ENV.get_template("page.html.j2").render(
+        title=title,
+        version=version,
+        robot_name=robot_name,
+        css=Markup((_TEMPLATES / "page.css").read_text(encoding="utf-8")),
+        sections=[
+            {"id": i, "title": t, "body": Markup(b), "subsections": subsections.get(i, [])}
+            for i, t, b in sections
+        ],
+    )
