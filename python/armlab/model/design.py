@@ -28,7 +28,7 @@ mass, expressed in the axes of the frame they are given in (the link frame for
 
 Example (a 6061 aluminium tube, 250 mm outside and 200 mm inside diameter, 1 m long)::
 
-    >>> from armlab.design import shape_from_spec, mass_properties
+    >>> from armlab.model.design import shape_from_spec, mass_properties
     >>> s = shape_from_spec({"kind": "tube", "outer_diameter": 0.25, "inner_diameter": 0.2,
     ...                      "length": 1.0, "xyz": [0, 0, -0.5], "material": "aluminium_6061"},
     ...                     where="example")
