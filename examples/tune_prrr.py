@@ -27,9 +27,8 @@ import matplotlib
 matplotlib.use("Agg")  # files only, no window
 
 import armlab  # noqa: E402
-from armlab.study.robustness import Perturbation, monte_carlo  # noqa: E402
-from armlab.study.sweep import Experiment, make_runner, run_sweep  # noqa: E402
-from armlab.study.tune import tune_gains  # noqa: E402
+from armlab.study import Experiment, Perturbation, make_runner  # noqa: E402
+from armlab.viz.study import plot_sweep, plot_tuning  # noqa: E402
 
 
 def main(argv: list[str] | None = None) -> dict:
@@ -46,7 +45,7 @@ def main(argv: list[str] | None = None) -> dict:
     runner = make_runner(args.dask)
     try:
         # 1. tune
-        res = tune_gains(
+        res = armlab.tune(
             robot,
             "pd",
             experiment=experiment,
@@ -56,7 +55,7 @@ def main(argv: list[str] | None = None) -> dict:
             seed=args.seed,
             runner=runner,
         )
-        res.plot(args.out / "tune_prrr.png")
+        plot_tuning(res, args.out / "tune_prrr.png")
         (args.out / "tuned_gains.toml").write_text(res.gains_toml())
         print(f"objective: {res.objective.describe()}")
         print(
@@ -73,7 +72,7 @@ def main(argv: list[str] | None = None) -> dict:
         samples = 8 if quick else 100
         spread = {}
         for label, gains in (("report", res.initial_gains), ("tuned", res.gains)):
-            mc = monte_carlo(
+            mc = armlab.monte_carlo(
                 robot,
                 gains,
                 samples=samples,
@@ -98,7 +97,7 @@ def main(argv: list[str] | None = None) -> dict:
             if quick
             else ["l3=0.3:0.7:9", "payload_mass=0:5:6"]
         )
-        sw = run_sweep(
+        sw = armlab.sweep(
             robot,
             vary,
             experiment=tuned,
@@ -108,7 +107,7 @@ def main(argv: list[str] | None = None) -> dict:
             runner=runner,
             workspace_samples=5_000 if quick else 50_000,
         )
-        sw.plot(args.out / "sweep.png")
+        plot_sweep(sw, args.out / "sweep.png")
         print(
             f"sweep: {len(sw.rows)} points, {len(sw.failures)} not ok, {sw.elapsed:.1f} s -> "
             f"{sw.path}"

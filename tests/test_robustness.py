@@ -6,8 +6,7 @@ import numpy as np
 import pytest
 
 import armlab
-from armlab.study.robustness import Perturbation, monte_carlo, summarise
-from armlab.study.sweep import DaskRunner, Experiment
+from armlab.study import DaskRunner, Experiment, Perturbation, build_robot, summarise
 
 FAST = Experiment(duration=0.3)
 
@@ -19,7 +18,7 @@ def robot():
 
 def test_perturbations_stay_within_their_bounds(robot):
     pert = Perturbation(mass=0.2, com=0.01, payload=(0.5, 1.5), noise=1e-4)
-    mc = monte_carlo(robot, samples=20, perturbation=pert, experiment=FAST, seed=1)
+    mc = armlab.monte_carlo(robot, samples=20, perturbation=pert, experiment=FAST, seed=1)
     assert len(mc.rows) == 20 and not mc.failures
     masses = np.array([link.mass for link in robot.links])
     for r in mc.rows:
@@ -34,8 +33,8 @@ def test_perturbations_stay_within_their_bounds(robot):
 
 def test_spread_statistics_and_reproducibility(robot):
     pert = Perturbation(mass=0.1, noise=2e-4)
-    a = monte_carlo(robot, samples=16, perturbation=pert, experiment=FAST, seed=3)
-    b = monte_carlo(robot, samples=16, perturbation=pert, experiment=FAST, seed=3)
+    a = armlab.monte_carlo(robot, samples=16, perturbation=pert, experiment=FAST, seed=3)
+    b = armlab.monte_carlo(robot, samples=16, perturbation=pert, experiment=FAST, seed=3)
     assert a.summary == b.summary
     energy = np.array([r["energy"] for r in a.rows])
     s = a.summary["energy"]
@@ -45,49 +44,40 @@ def test_spread_statistics_and_reproducibility(robot):
     assert s["p5"] <= s["p50"] <= s["p95"] and s["n"] == 16 and s["std"] > 0
     assert summarise(a.rows, ["energy"])["energy"] == s
     # no perturbation, no noise: every sample is the nominal run
-    still = monte_carlo(robot, samples=4, perturbation=Perturbation(mass=0.0), experiment=FAST)
+    still = armlab.monte_carlo(
+        robot, samples=4, perturbation=Perturbation(mass=0.0), experiment=FAST
+    )
     assert still.summary["objective"]["std"] == 0.0
     assert still.summary["objective"]["mean"] == still.nominal["objective"]
 
 
 def test_controller_objects_and_gains(robot, tmp_path):
     kp, kd = robot.gains["pd"]["kp"] * 2, robot.gains["pd"]["kd"] * 2
-    a = monte_carlo(robot, armlab.PD(kp, kd), samples=4, experiment=FAST, seed=0)
-    b = monte_carlo(robot, {"kp": kp, "kd": kd}, samples=4, experiment=FAST, seed=0)
+    a = armlab.monte_carlo(robot, armlab.PD(kp, kd), samples=4, experiment=FAST, seed=0)
+    b = armlab.monte_carlo(robot, {"kp": kp, "kd": kd}, samples=4, experiment=FAST, seed=0)
     assert a.summary == b.summary
-    c = monte_carlo(robot, samples=4, experiment=FAST, seed=0)
+    c = armlab.monte_carlo(robot, samples=4, experiment=FAST, seed=0)
     assert c.summary != a.summary
     with pytest.raises(armlab.ArgumentError, match="Monte Carlo runs"):
-        monte_carlo(robot, armlab.TaskSpacePD(100.0, 10.0), samples=2, experiment=FAST)
+        armlab.monte_carlo(robot, armlab.TaskSpacePD(100.0, 10.0), samples=2, experiment=FAST)
     with pytest.raises(armlab.ArgumentError, match="mass"):
         Perturbation(mass=1.5)
     path = a.to_table(tmp_path / "mc.csv")
     assert len(path.read_text().splitlines()) == 5
 
 
-def test_dask_cluster_gives_the_local_spread(robot):
-    distributed = pytest.importorskip("distributed")
+def test_dask_cluster_gives_the_local_spread(robot, dask_client):
     pert = Perturbation(mass=0.1, payload=(0.0, 2.0), noise=1e-4)
-    with (
-        distributed.LocalCluster(
-            n_workers=2,
-            processes=True,
-            threads_per_worker=1,
-            host="127.0.0.1",
-            dashboard_address=None,
-        ) as cluster,
-        distributed.Client(cluster) as client,
-    ):
-        remote = monte_carlo(
-            robot,
-            samples=10,
-            perturbation=pert,
-            experiment=FAST,
-            seed=5,
-            runner=DaskRunner(client=client),
-            chunk_size=3,
-        )
-    local = monte_carlo(robot, samples=10, perturbation=pert, experiment=FAST, seed=5)
+    remote = armlab.monte_carlo(
+        robot,
+        samples=10,
+        perturbation=pert,
+        experiment=FAST,
+        seed=5,
+        runner=DaskRunner(client=dask_client),
+        chunk_size=3,
+    )
+    local = armlab.monte_carlo(robot, samples=10, perturbation=pert, experiment=FAST, seed=5)
     assert remote.summary == local.summary and remote.runner == "dask"
 
 
@@ -143,12 +133,8 @@ def test_montecarlo_command(tmp_path):
 
 
 def test_friction_is_perturbed_within_its_bounds():
-    import armlab
-    from armlab.study.robustness import Perturbation, monte_carlo
-    from armlab.study.sweep import Experiment, build_robot
-
     robot = armlab.load("prrr")
-    res = monte_carlo(
+    res = armlab.monte_carlo(
         robot,
         armlab.PD.from_robot(robot),
         samples=4,

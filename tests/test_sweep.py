@@ -10,7 +10,7 @@ import pytest
 
 import armlab
 from armlab.model import design
-from armlab.study.sweep import (
+from armlab.study import (
     DaskRunner,
     Experiment,
     LocalRunner,
@@ -19,9 +19,9 @@ from armlab.study.sweep import (
     parse_vary,
     random_points,
     read_table,
-    run_sweep,
     workspace_volume,
 )
+from armlab.viz.study import plot_sweep
 
 FAST = Experiment(duration=0.3)
 
@@ -29,22 +29,6 @@ FAST = Experiment(duration=0.3)
 @pytest.fixture(scope="module")
 def robot():
     return armlab.load("prrr")
-
-
-@pytest.fixture(scope="module")
-def cluster():
-    distributed = pytest.importorskip("distributed")
-    with (
-        distributed.LocalCluster(
-            n_workers=2,
-            processes=True,
-            threads_per_worker=1,
-            host="127.0.0.1",
-            dashboard_address=None,
-        ) as c,
-        distributed.Client(c) as client,
-    ):
-        yield client
 
 
 def test_vary_grammar_and_point_order():
@@ -83,7 +67,7 @@ def test_vary_grammar_and_point_order():
 )
 def test_parameters_are_checked_against_the_robot(robot, name, message):
     with pytest.raises(armlab.ArgumentError, match=message):
-        run_sweep(robot, [f"{name}=1,2"], experiment=FAST, workspace_samples=0)
+        armlab.sweep(robot, [f"{name}=1,2"], experiment=FAST, workspace_samples=0)
 
 
 def test_arm_length_moves_the_hub_stretches_the_beam_and_recomputes_mass(robot):
@@ -137,8 +121,8 @@ def test_other_design_parameters(robot):
 def test_grid_sweep_table_is_reproducible_and_complete(robot, tmp_path):
     args = dict(experiment=FAST, seed=3, workspace_samples=2000)
     vary = ["l3=0.3:0.7:3", "payload_mass=0:5:2"]
-    a = run_sweep(robot, vary, out=tmp_path / "a.csv", **args)
-    b = run_sweep(robot, vary, out=tmp_path / "b.csv", **args)
+    a = armlab.sweep(robot, vary, out=tmp_path / "a.csv", **args)
+    b = armlab.sweep(robot, vary, out=tmp_path / "b.csv", **args)
     assert (tmp_path / "a.csv").read_text() == (tmp_path / "b.csv").read_text()
     t = read_table(tmp_path / "a.csv")
     assert t["point"] == list(range(6)) and t["l3"] == [0.3, 0.3, 0.5, 0.5, 0.7, 0.7]
@@ -149,17 +133,19 @@ def test_grid_sweep_table_is_reproducible_and_complete(robot, tmp_path):
     assert t["total_mass"][1] == pytest.approx(t["total_mass"][0] + 5.0)
     assert t["workspace_volume"][4] > t["workspace_volume"][0]
     assert a.computed == 6 and b.sweep_id == a.sweep_id
-    fig = a.plot(tmp_path / "maps.png")
+    fig = plot_sweep(a, tmp_path / "maps.png")
     assert (tmp_path / "maps.png").stat().st_size > 10_000 and len(fig.axes) >= 4
     with pytest.raises(armlab.ArgumentError, match="exists"):
-        run_sweep(robot, vary, out=tmp_path / "a.csv", **args)
+        armlab.sweep(robot, vary, out=tmp_path / "a.csv", **args)
 
 
 def test_parquet_table_holds_the_same_values(robot, tmp_path):
     pytest.importorskip("pyarrow")
     args = dict(experiment=FAST, seed=1, workspace_samples=0)
-    run_sweep(robot, ["kp_scale=0.5,2", "material=steel,abs"], out=tmp_path / "r.parquet", **args)
-    run_sweep(robot, ["kp_scale=0.5,2", "material=steel,abs"], out=tmp_path / "r.csv", **args)
+    armlab.sweep(
+        robot, ["kp_scale=0.5,2", "material=steel,abs"], out=tmp_path / "r.parquet", **args
+    )
+    armlab.sweep(robot, ["kp_scale=0.5,2", "material=steel,abs"], out=tmp_path / "r.csv", **args)
     pq, cs = read_table(tmp_path / "r.parquet"), read_table(tmp_path / "r.csv")
     assert list(pq) == list(cs)
     for c in pq:
@@ -172,7 +158,7 @@ def test_parquet_table_holds_the_same_values(robot, tmp_path):
             raise KeyboardInterrupt
 
     with pytest.raises(KeyboardInterrupt):
-        run_sweep(
+        armlab.sweep(
             robot,
             ["kp_scale=0.5,2", "material=steel,abs"],
             out=tmp_path / "p.parquet",
@@ -181,7 +167,7 @@ def test_parquet_table_holds_the_same_values(robot, tmp_path):
             **args,
         )
     assert (tmp_path / "p.parquet.partial.csv").exists() and not (tmp_path / "p.parquet").exists()
-    res = run_sweep(
+    res = armlab.sweep(
         robot,
         ["kp_scale=0.5,2", "material=steel,abs"],
         out=tmp_path / "p.parquet",
@@ -197,7 +183,7 @@ def test_failures_are_recorded_and_do_not_stop_the_sweep(robot):
     exp = Experiment(
         duration=0.3, integrator="semi_implicit_euler", effort_limits=False, hard_stop="none"
     )
-    res = run_sweep(robot, ["kp1=3e5,3e9", "l3=0.5,0.15"], experiment=exp, workspace_samples=0)
+    res = armlab.sweep(robot, ["kp1=3e5,3e9", "l3=0.5,0.15"], experiment=exp, workspace_samples=0)
     status = {(r["kp1"], r["l3"]): r for r in res.rows}
     assert status[(3e5, 0.5)]["status"] == "ok"
     diverged = status[(3e9, 0.5)]
@@ -211,37 +197,39 @@ def test_failures_are_recorded_and_do_not_stop_the_sweep(robot):
 def test_interrupted_sweep_resumes_without_repeating_work(robot, tmp_path):
     args = dict(experiment=FAST, seed=5, workspace_samples=1000, chunk_size=2)
     vary = ["l3=0.4:0.6:3", "kd_scale=0.5,1"]
-    run_sweep(robot, vary, out=tmp_path / "whole.csv", **args)
+    armlab.sweep(robot, vary, out=tmp_path / "whole.csv", **args)
 
     def stop_after_first_chunk(done, total):
         if done >= 2:
             raise KeyboardInterrupt
 
     with pytest.raises(KeyboardInterrupt):
-        run_sweep(robot, vary, out=tmp_path / "part.csv", progress=stop_after_first_chunk, **args)
+        armlab.sweep(
+            robot, vary, out=tmp_path / "part.csv", progress=stop_after_first_chunk, **args
+        )
     text = (tmp_path / "part.csv").read_text()
     assert len(text.splitlines()) == 3  # the header and the first chunk
     with open(tmp_path / "part.csv", "a") as f:  # a row cut short by the interruption
         f.write("2,0.5,0.5,ok,,1.2")
-    res = run_sweep(robot, vary, out=tmp_path / "part.csv", resume=True, **args)
+    res = armlab.sweep(robot, vary, out=tmp_path / "part.csv", resume=True, **args)
     assert (res.skipped, res.computed) == (2, 4)
     assert (tmp_path / "part.csv").read_text() == (tmp_path / "whole.csv").read_text()
-    again = run_sweep(robot, vary, out=tmp_path / "part.csv", resume=True, **args)
+    again = armlab.sweep(robot, vary, out=tmp_path / "part.csv", resume=True, **args)
     assert (again.skipped, again.computed) == (6, 0)
     with pytest.raises(armlab.ArgumentError, match="different sweep"):
-        run_sweep(robot, vary, out=tmp_path / "part.csv", resume=True, **{**args, "seed": 6})
+        armlab.sweep(robot, vary, out=tmp_path / "part.csv", resume=True, **{**args, "seed": 6})
 
 
-def test_dask_cluster_gives_the_local_table(robot, tmp_path, cluster):
+def test_dask_cluster_gives_the_local_table(robot, tmp_path, dask_client):
     args = dict(experiment=FAST, seed=3, workspace_samples=2000)
     vary = ["l3=0.3:0.7:3", "payload_mass=0:5:2", "kp_scale=1,2"]
-    run_sweep(robot, vary, out=tmp_path / "local.csv", runner=LocalRunner(), **args)
+    armlab.sweep(robot, vary, out=tmp_path / "local.csv", runner=LocalRunner(), **args)
     seen = []
-    res = run_sweep(
+    res = armlab.sweep(
         robot,
         vary,
         out=tmp_path / "dask.csv",
-        runner=DaskRunner(client=cluster),
+        runner=DaskRunner(client=dask_client),
         chunk_size=3,
         progress=lambda d, t: seen.append((d, t)),
         **args,
@@ -249,12 +237,14 @@ def test_dask_cluster_gives_the_local_table(robot, tmp_path, cluster):
     assert res.runner == "dask" and seen[-1] == (12, 12) and len(seen) == 4
     assert (tmp_path / "dask.csv").read_text() == (tmp_path / "local.csv").read_text()
     random = dict(experiment=FAST, seed=9, workspace_samples=0, random=6)
-    a = run_sweep(robot, ["payload_mass=0:5", "kd_scale=0.5:2"], out=tmp_path / "r1.csv", **random)
-    run_sweep(
+    a = armlab.sweep(
+        robot, ["payload_mass=0:5", "kd_scale=0.5:2"], out=tmp_path / "r1.csv", **random
+    )
+    armlab.sweep(
         robot,
         ["payload_mass=0:5", "kd_scale=0.5:2"],
         out=tmp_path / "r2.csv",
-        runner=DaskRunner(client=cluster),
+        runner=DaskRunner(client=dask_client),
         chunk_size=2,
         **random,
     )
@@ -262,7 +252,7 @@ def test_dask_cluster_gives_the_local_table(robot, tmp_path, cluster):
     assert len(a.rows) == 6
 
 
-def test_a_lost_worker_s_chunk_is_run_again(robot, tmp_path, cluster):
+def test_a_lost_worker_s_chunk_is_run_again(robot, tmp_path, dask_client):
     """The first attempt of the first chunk kills its worker process; the scheduler reschedules the
     chunk on a live worker and the table is complete and unchanged."""
     marker = tmp_path / "crashed"
@@ -283,9 +273,9 @@ def test_a_lost_worker_s_chunk_is_run_again(robot, tmp_path, cluster):
 
     args = dict(experiment=FAST, seed=2, workspace_samples=0, chunk_size=2)
     vary = ["kp_scale=0.5,1,2", "kd_scale=1,2"]
-    run_sweep(robot, vary, out=tmp_path / "local.csv", **args)
-    res = run_sweep(
-        robot, vary, out=tmp_path / "dask.csv", runner=CrashOnce(client=cluster), **args
+    armlab.sweep(robot, vary, out=tmp_path / "local.csv", **args)
+    res = armlab.sweep(
+        robot, vary, out=tmp_path / "dask.csv", runner=CrashOnce(client=dask_client), **args
     )
     assert marker.exists()
     assert [r["status"] for r in res.rows] == ["ok"] * 6

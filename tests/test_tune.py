@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 
 import armlab
-from armlab.study import sweep
-from armlab.study.sweep import DaskRunner, Experiment, Objective, trajectory_metrics
-from armlab.study.tune import tune_gains
+from armlab.study import DaskRunner, Experiment, Objective, chunks
+from armlab.study.metrics import trajectory_metrics
+from armlab.viz.study import plot_tuning
 
 FAST = Experiment(duration=0.5)
 
@@ -70,14 +70,14 @@ def test_objective_is_the_stated_formula_of_the_step_metrics():
 
 def test_each_generation_is_one_batch_and_the_result_improves(robot, monkeypatch, tmp_path):
     calls = []
-    real = sweep.simulate_batch
+    real = chunks.simulate_batch
 
     def counting(rbt, controllers, *a, **kw):
         calls.append(len(controllers))
         return real(rbt, controllers, *a, **kw)
 
-    monkeypatch.setattr(sweep, "simulate_batch", counting)
-    res = tune_gains(robot, experiment=FAST, generations=3, population=12, seed=4)
+    monkeypatch.setattr(chunks, "simulate_batch", counting)
+    res = armlab.tune(robot, experiment=FAST, generations=3, population=12, seed=4)
     assert calls == [12] * 4  # the first population and three generations, one core call each
     assert res.evaluations == 48 and len(res.history) == 4
     assert res.value <= res.initial_value and res.value < 0.9 * res.initial_value
@@ -93,7 +93,7 @@ def test_each_generation_is_one_batch_and_the_result_improves(robot, monkeypatch
         robot, res.controller, armlab.Step(res.setup["goal"]), q0=res.setup["q0"], duration=0.5
     )
     assert trajectory_metrics(robot, again, res.setup, res.objective)[0]["objective"] == res.value
-    fig = res.plot(tmp_path / "tune.svg")
+    fig = plot_tuning(res, tmp_path / "tune.svg")
     assert (tmp_path / "tune.svg").read_text().startswith("<?xml") and len(fig.axes) == 10
     assert "[controller.pd]" in res.gains_toml()
 
@@ -103,18 +103,18 @@ def test_same_seed_same_result(robot, method):
     if method == "cmaes":
         pytest.importorskip("cma")
     state = np.random.get_state()[1].copy()  # noqa: NPY002
-    a = tune_gains(robot, experiment=FAST, method=method, generations=2, population=10, seed=7)
-    b = tune_gains(robot, experiment=FAST, method=method, generations=2, population=10, seed=7)
+    a = armlab.tune(robot, experiment=FAST, method=method, generations=2, population=10, seed=7)
+    b = armlab.tune(robot, experiment=FAST, method=method, generations=2, population=10, seed=7)
     for k in a.gains:
         np.testing.assert_array_equal(a.gains[k], b.gains[k])
     assert a.history == b.history and a.value == b.value
-    c = tune_gains(robot, experiment=FAST, method=method, generations=2, population=10, seed=8)
+    c = armlab.tune(robot, experiment=FAST, method=method, generations=2, population=10, seed=8)
     assert c.history != a.history
     np.testing.assert_array_equal(np.random.get_state()[1], state)  # noqa: NPY002
 
 
 def test_other_controllers_and_references(robot):
-    res = tune_gains(
+    res = armlab.tune(
         robot,
         "pd_gravity",
         reference="quintic",
@@ -126,27 +126,16 @@ def test_other_controllers_and_references(robot):
     )
     assert res.controller_kind == "pd_gravity" and isinstance(res.controller, armlab.PDGravity)
     assert res.value <= res.initial_value
-    pid = tune_gains(robot, "pid", experiment=FAST, generations=0, population=6, seed=0)
+    pid = armlab.tune(robot, "pid", experiment=FAST, generations=0, population=6, seed=0)
     assert set(pid.gains) == {"kp", "ki", "kd"} and pid.evaluations == 6
     with pytest.raises(armlab.ArgumentError, match="method"):
-        tune_gains(robot, method="newton")
+        armlab.tune(robot, method="newton")
 
 
-def test_dask_cluster_gives_the_local_result(robot):
-    distributed = pytest.importorskip("distributed")
-    with (
-        distributed.LocalCluster(
-            n_workers=2,
-            processes=True,
-            threads_per_worker=1,
-            host="127.0.0.1",
-            dashboard_address=None,
-        ) as cluster,
-        distributed.Client(cluster) as client,
-    ):
-        kw = dict(experiment=FAST, generations=2, population=10, seed=3)
-        local = tune_gains(robot, **kw)
-        remote = tune_gains(robot, runner=DaskRunner(client=client), chunk_size=3, **kw)
+def test_dask_cluster_gives_the_local_result(robot, dask_client):
+    kw = dict(experiment=FAST, generations=2, population=10, seed=3)
+    local = armlab.tune(robot, **kw)
+    remote = armlab.tune(robot, runner=DaskRunner(client=dask_client), chunk_size=3, **kw)
     assert remote.runner == "dask" and remote.history == local.history
     for k in local.gains:
         np.testing.assert_array_equal(remote.gains[k], local.gains[k])

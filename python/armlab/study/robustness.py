@@ -1,12 +1,11 @@
-"""Monte Carlo robustness: how the step-response metrics of one controller spread when the arm's
+"""Monte Carlo robustness (:func:`monte_carlo`, the ``armlab montecarlo`` command): how the step-response metrics of one controller spread when the arm's
 mass properties, its payload and its sensors differ from the model, within stated bounds.
 
 >>> import armlab
->>> from armlab.robustness import Perturbation, monte_carlo
->>> from armlab.sweep import Experiment
+>>> from armlab.study import Experiment, Perturbation
 >>> robot = armlab.load("prrr")
->>> mc = monte_carlo(robot, samples=8, perturbation=Perturbation(mass=0.1, noise=1e-4),
-...                  experiment=Experiment(duration=0.3), seed=2)
+>>> mc = armlab.monte_carlo(robot, samples=8, perturbation=Perturbation(mass=0.1, noise=1e-4),
+...                         experiment=Experiment(duration=0.3), seed=2)
 >>> s = mc.summary["total_mass"]            # kg: mean, std, min, p5, p50, p95, max, n, n_inf
 >>> bool(s["min"] < mc.nominal["total_mass"] < s["max"])
 True
@@ -25,14 +24,15 @@ for samples 0, 1, ...):
   N m s/rad) and a smooth Coulomb level in ``[coulomb[0], coulomb[1]]`` (N or N m) per joint, set
   as the model file's ``viscous`` and ``coulomb`` keys (they replace the model's own values).
 
-The experiment, the controller and the effort limits are those of :class:`~armlab.study.sweep.Experiment`;
-every sample runs through the same chunked execution as a sweep (:mod:`armlab.sweep`), so ``dask=``
-spreads it over a cluster with the same results.
+The experiment, the controller and the effort limits are those of
+:class:`~armlab.study.experiment.Experiment`; every sample runs through the same chunked execution as
+a sweep (:mod:`armlab.study.runners`), so ``dask=`` spreads it over a cluster with the same results.
 """
 
 from __future__ import annotations
 
 import math
+import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -44,19 +44,15 @@ from armlab.errors import ArgumentError
 from armlab.io.load import load
 from armlab.model.robot import Robot
 from armlab.sim.control import PD, PID, ComputedTorque, Controller, PDGravity
-from armlab.study.sweep import (
-    AGGREGATES,
-    Experiment,
-    Objective,
-    _write_table,
-    make_runner,
-    metric_columns,
-    run_points,
-)
+from armlab.study.experiment import Experiment
+from armlab.study.metrics import AGGREGATES, metric_columns
+from armlab.study.objective import Objective
+from armlab.study.runners import Runner, make_runner, run_points
+from armlab.study.table import write_table
 
 __all__ = ["Perturbation", "MonteCarloResult", "monte_carlo", "summarise", "SUMMARY_METRICS"]
 
-#: The metrics summarised by default (see :mod:`armlab.sweep` for their definitions).
+#: The metrics summarised by default (see :mod:`armlab.study.metrics` for their definitions).
 SUMMARY_METRICS = (
     "objective",
     "settling_time",
@@ -74,7 +70,8 @@ SUMMARY_METRICS = (
 class Perturbation:
     """The bounds of a Monte Carlo study (see the module docstring): ``mass`` (relative, e.g. 0.1
     for +-10 %), ``com`` (m), ``payload`` (kg, a range), ``noise`` (m or rad) and ``noise_qd``
-    (m/s or rad/s) standard deviations."""
+    (m/s or rad/s) standard deviations, ``viscous`` (N s/m or N m s/rad) and ``coulomb`` (N or N m)
+    friction ranges per joint (``(0, 0)``: the model's own friction, not perturbed)."""
 
     mass: float = 0.1
     com: float = 0.0
@@ -197,19 +194,22 @@ class MonteCarloResult:
 
     @property
     def failures(self) -> list[dict[str, Any]]:
+        """The sample rows whose status is not ``ok``."""
         return [r for r in self.rows if r["status"] != "ok"]
 
     @property
     def rollouts_per_second(self) -> float:
+        """Runs (the samples and the nominal one) per second of wall time."""
         return (len(self.rows) + 1) / self.elapsed if self.elapsed > 0 else math.nan
 
     def to_table(self, path: str | Path) -> Path:
         """Writes the sample rows to a CSV or Parquet file (by suffix)."""
         path = Path(path)
-        _write_table(path, self.columns, self.rows, {"status", "reason"})
+        write_table(path, self.columns, self.rows, {"status", "reason"})
         return path
 
     def to_dict(self) -> dict[str, Any]:
+        """A JSON-ready summary (SI): bounds, seed, failures, nominal values and the spread."""
         return {
             "perturbation": asdict(self.perturbation),
             "seed": self.seed,
@@ -225,6 +225,51 @@ class MonteCarloResult:
         }
 
 
+def _uniform_draws(
+    pert: Perturbation, rng: np.random.Generator, samples: int, n: int
+) -> dict[str, np.ndarray | None]:
+    """Every sample's draws, in the order of the module docstring (friction last, so that studies
+    without it keep their samples): ``scale`` (samples, n), ``shift`` (samples, n, 3) m,
+    ``payload`` (samples,) kg, ``noise_seeds`` (samples,), ``viscous``/``coulomb`` (samples, n) or
+    None when not perturbed."""
+    return {
+        "scale": 1.0 + rng.uniform(-pert.mass, pert.mass, size=(samples, n)),
+        "shift": rng.uniform(-pert.com, pert.com, size=(samples, n, 3)),
+        "payload": rng.uniform(pert.payload[0], pert.payload[1], size=samples),
+        "noise_seeds": rng.integers(0, 2**62, size=samples),
+        "viscous": (
+            rng.uniform(pert.viscous[0], pert.viscous[1], size=(samples, n))
+            if pert.viscous[1] > 0
+            else None
+        ),
+        "coulomb": (
+            rng.uniform(pert.coulomb[0], pert.coulomb[1], size=(samples, n))
+            if pert.coulomb[1] > 0
+            else None
+        ),
+    }
+
+
+def _sample_point(
+    pert: Perturbation, draws: Mapping[str, np.ndarray | None], s: int, n: int
+) -> dict[str, Any]:
+    """Sample ``s`` as a study point: ``mass_scale_K``, ``com_x|y|z_K`` (m), ``payload_mass`` (kg),
+    ``viscous_K``, ``coulomb_K`` and ``noise_seed``, each only when perturbed."""
+    p: dict[str, Any] = {f"mass_scale_{k + 1}": float(draws["scale"][s, k]) for k in range(n)}
+    if pert.com > 0:
+        for k in range(n):
+            for a, axis in enumerate("xyz"):
+                p[f"com_{axis}_{k + 1}"] = float(draws["shift"][s, k, a])
+    if pert.payload[1] > 0:
+        p["payload_mass"] = float(draws["payload"][s])
+    for key in ("viscous", "coulomb"):
+        if draws[key] is not None:
+            for k in range(n):
+                p[f"{key}_{k + 1}"] = float(draws[key][s, k])
+    p["noise_seed"] = int(draws["noise_seeds"][s])
+    return p
+
+
 def monte_carlo(
     robot: Robot | str,
     controller: Controller | Mapping[str, Any] | None = None,
@@ -234,18 +279,33 @@ def monte_carlo(
     experiment: Experiment | None = None,
     objective: Objective | None = None,
     seed: int = 0,
-    runner: Any = None,
+    runner: Runner | None = None,
     dask: str | Any | None = None,
     chunk_size: int | None = None,
     progress: Callable[[int, int], None] | None = None,
 ) -> MonteCarloResult:
-    """Runs ``samples`` perturbed step experiments (bounds ``perturbation``, default masses
-    +-10 %; see the module docstring) of ``controller`` (a PD, PDGravity, PID or ComputedTorque
-    object, gains ``{"kp": ..., "kd": ...}``, or None for the experiment's default gains) and
-    summarises the spread of the metrics. ``runner``/``dask``/``chunk_size``/``progress`` as in
-    :func:`armlab.study.sweep.run_sweep`. The same ``seed`` gives the same samples and results."""
-    import time
+    """Runs ``samples`` perturbed step experiments of one controller and summarises the spread of
+    the metrics; the ``armlab montecarlo`` command.
 
+    ``robot``: a :class:`~armlab.Robot` or a name for :func:`armlab.load`. ``controller``: a PD,
+    PDGravity, PID or ComputedTorque object, gains ``{"kp": (n,), "kd": (n,)}`` (SI), or None for
+    the experiment's default gains. ``perturbation``: the bounds (:class:`Perturbation`, default
+    masses +-10 %; see the module docstring). ``experiment``
+    (:class:`~armlab.study.experiment.Experiment`) and ``objective``
+    (:class:`~armlab.study.objective.Objective`) as in a sweep. ``seed``: the draws and the noise;
+    the same ``seed`` gives the same samples and results. ``runner``/``dask``/``chunk_size``/
+    ``progress`` as in :func:`armlab.sweep`.
+
+    Returns a :class:`MonteCarloResult`: every sample's row, the nominal run's and the summary per
+    metric (mean, std, percentiles; in the metric's units: s, J, kg, ...).
+
+    >>> import armlab
+    >>> from armlab.study import Experiment, Perturbation
+    >>> mc = armlab.monte_carlo("prrr", samples=3, perturbation=Perturbation(mass=0.0),
+    ...                         experiment=Experiment(duration=0.3))
+    >>> mc.summary["objective"]["std"], len(mc.rows)
+    (0.0, 3)
+    """
     t0 = time.perf_counter()
     robot = load(robot) if isinstance(robot, str) else robot
     if samples < 1:
@@ -254,48 +314,17 @@ def monte_carlo(
     exp = _experiment_for(robot, controller, experiment)
     exp = Experiment(**{**exp.to_dict(), "noise": pert.noise, "noise_qd": pert.noise_qd})
     setup = exp.resolve(robot)
-    objective = objective or Objective()
     n = robot.n
-    rng = np.random.default_rng(seed)
-    scale = 1.0 + rng.uniform(-pert.mass, pert.mass, size=(samples, n))
-    shift = rng.uniform(-pert.com, pert.com, size=(samples, n, 3))
-    payload = rng.uniform(pert.payload[0], pert.payload[1], size=samples)
-    noise_seeds = rng.integers(0, 2**62, size=samples)
-    # friction is drawn last, so studies without it keep their samples
-    viscous = (
-        rng.uniform(pert.viscous[0], pert.viscous[1], size=(samples, n))
-        if pert.viscous[1] > 0
-        else None
-    )
-    coulomb = (
-        rng.uniform(pert.coulomb[0], pert.coulomb[1], size=(samples, n))
-        if pert.coulomb[1] > 0
-        else None
-    )
-    points: list[dict[str, Any]] = []
-    for s in range(samples):
-        p: dict[str, Any] = {f"mass_scale_{k + 1}": float(scale[s, k]) for k in range(n)}
-        if pert.com > 0:
-            for k in range(n):
-                for a, axis in enumerate("xyz"):
-                    p[f"com_{axis}_{k + 1}"] = float(shift[s, k, a])
-        if pert.payload[1] > 0:
-            p["payload_mass"] = float(payload[s])
-        for key, draws in (("viscous", viscous), ("coulomb", coulomb)):
-            if draws is not None:
-                for k in range(n):
-                    p[f"{key}_{k + 1}"] = float(draws[s, k])
-        p["noise_seed"] = int(noise_seeds[s])
-        points.append(p)
-    nominal_point = {"noise_seed": int(seed)}
+    draws = _uniform_draws(pert, np.random.default_rng(seed), samples, n)
+    points = [_sample_point(pert, draws, s, n) for s in range(samples)]
     own = runner is None
     runner = runner or make_runner(dask)
     try:
         rows = run_points(
             robot,
-            [*points, nominal_point],
+            [*points, {"noise_seed": int(seed)}],  # the samples, then the nominal run
             setup=setup,
-            objective=objective,
+            objective=objective or Objective(),
             runner=runner,
             chunk_size=chunk_size,
             seed=seed,
@@ -305,12 +334,9 @@ def monte_carlo(
         if own:
             runner.close()
     nominal = rows.pop()
-    for r in rows:
-        r.pop("workspace_volume", None)
     nominal.pop("workspace_volume", None)
-    names = list(points[0])
     metric_cols = [c for c in metric_columns(robot.joint_names) if c != "workspace_volume"]
-    columns = ["point", *names, "status", "reason", *metric_cols]
+    columns = ["point", *points[0], "status", "reason", *metric_cols]
     rows = [{c: r.get(c) for c in columns} for r in rows]
     return MonteCarloResult(
         rows=rows,

@@ -1,0 +1,310 @@
+"""The parameters a sweep varies: their names (:func:`kind_of`), the ``--vary`` grammar
+(:func:`parse_vary`), grids and random designs of points, and the check of names against a robot.
+
+Parameters (``--vary NAME=...``; SI units; K counts from 1 as in the model file):
+
+===================  ==============================================================================
+``lK``, ``aK``       the ``a`` entry of DH row K (m). ``l{n+1}``/``a{n+1}`` is the tool's x offset
+                     (for the PRRR arm: ``l3`` = a_2 the arm length, ``l5`` = the end effector's offset)
+``dK``               the ``d`` entry of DH row K (m; not of a prismatic joint, where d is the joint
+                     variable). ``d{n+1}`` is the tool's z offset (PRRR: ``d4`` forearm, ``d5``)
+``tool_x|y|z``       the tool point's offset T_n_P in frame n (m)
+``payload_mass``     a point mass at the tool point P (kg, >= 0; 0 is no payload)
+``material[_K]``     the material of every inertial shape of the moving links (of link K): a name of
+                     :data:`armlab.model.design.MATERIALS` (or of the model's ``[materials]``)
+``density[_K]``      the density of those shapes (kg/m^3)
+``mass_scale[_K]``   scales the mass and the inertia of every link (of link K), CoM unchanged
+``com_x|y|z_K``      shifts link K's centre of mass along its link axes (m), inertia about it unchanged
+``viscous[_K]``,     joint friction of every joint (of joint K): viscous (N s/m or N m s/rad) and
+``coulomb[_K]``      smooth Coulomb (N or N m), as the model file's keys of the same names
+``kpK``, ``kdK``,    gain of joint K (SI: N/m, N s/m, N/(m s) for a prismatic joint; N m/rad, ... for a
+``kiK``              revolute one); ``kp_scale``, ``kd_scale``, ``ki_scale`` multiply every gain
+``noise``,           standard deviation of the sensor noise on the measured q (m or rad) and qd, every
+``noise_qd``         joint
+===================  ==============================================================================
+
+How a design parameter changes the robot: :mod:`armlab.study.variants`.
+
+>>> from armlab.study.parameters import grid_points, parse_vary
+>>> [p["l3"] for p in grid_points([parse_vary("l3=0.4:0.6:3")])]
+[0.4, 0.5, 0.6]
+"""
+
+from __future__ import annotations
+
+import difflib
+import itertools
+import re
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from armlab.errors import ArgumentError, ModelError
+from armlab.model.robot import Robot
+
+__all__ = [
+    "ROBOT_KINDS",
+    "Parameter",
+    "check_parameters",
+    "grid_points",
+    "kind_of",
+    "parameter_names",
+    "parse_vary",
+    "random_points",
+]
+
+
+@dataclass(frozen=True)
+class Parameter:
+    """One varied quantity (names in the module docstring). ``values``: the grid axis (numbers, or
+    names for ``material``); ``low``, ``high``: the range that ``--random`` samples uniformly (when
+    only ``values`` are given, random points pick among them)."""
+
+    name: str
+    values: tuple[Any, ...] = ()
+    low: float | None = None
+    high: float | None = None
+
+    def grid(self) -> tuple[Any, ...]:
+        """The grid axis: ``values``; raises :class:`ArgumentError` for a range alone."""
+        if not self.values:
+            raise ArgumentError(
+                f"--vary {self.name}: a grid needs values (NAME=LOW:HIGH:COUNT or NAME=V1,V2,...); "
+                "LOW:HIGH alone is for --random"
+            )
+        return self.values
+
+
+_NUM = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
+
+
+def parse_vary(text: str) -> Parameter:
+    """A :class:`Parameter` from ``NAME=LOW:HIGH:COUNT`` (COUNT values from LOW to HIGH, both
+    included), ``NAME=LOW:HIGH`` (a range, for random sampling), ``NAME=V1,V2,...`` or ``NAME=V``."""
+    name, sep, spec = text.partition("=")
+    name, spec = name.strip(), spec.strip()
+    if not sep or not name or not spec:
+        raise ArgumentError(
+            f"--vary {text!r}: expected NAME=LOW:HIGH:COUNT, NAME=LOW:HIGH or NAME=V1,V2,..."
+        )
+    textual = kind_of(name)[0] == "material"
+    if ":" in spec:
+        return _parse_range(text, name, spec, textual)
+    return _parse_values(text, name, spec, textual)
+
+
+def _parse_range(text: str, name: str, spec: str, textual: bool) -> Parameter:
+    """``LOW:HIGH`` (a range) or ``LOW:HIGH:COUNT`` (a grid axis within it)."""
+    parts = spec.split(":")
+    if textual or len(parts) not in (2, 3) or not all(re.fullmatch(_NUM, p.strip()) for p in parts):
+        raise ArgumentError(f"--vary {text!r}: expected LOW:HIGH or LOW:HIGH:COUNT (numbers)")
+    lo, hi = float(parts[0]), float(parts[1])
+    if len(parts) == 2:
+        return Parameter(name, (), lo, hi)
+    count = float(parts[2])
+    if count != int(count) or count < 1:
+        raise ArgumentError(f"--vary {text!r}: COUNT must be a whole number >= 1")
+    values = tuple(float(v) for v in np.linspace(lo, hi, int(count)))
+    return Parameter(name, values, lo, hi)
+
+
+def _parse_values(text: str, name: str, spec: str, textual: bool) -> Parameter:
+    """``V1,V2,...``: numbers, or names for a ``material`` parameter."""
+    items = [p.strip() for p in spec.split(",") if p.strip()]
+    if textual:
+        return Parameter(name, tuple(items))
+    values = []
+    for p in items:
+        if not re.fullmatch(_NUM, p) and p.lower() not in ("inf", "-inf"):
+            raise ArgumentError(f"--vary {text!r}: {p!r} is not a number")
+        values.append(float(p))
+    return Parameter(name, tuple(values))
+
+
+def grid_points(parameters: Sequence[Parameter]) -> list[dict[str, Any]]:
+    """Every combination of the parameters' values, the first parameter varying slowest (as nested
+    loops in the order given): a list of ``{name: value}``."""
+    names = [p.name for p in parameters]
+    return [dict(zip(names, combo)) for combo in itertools.product(*(p.grid() for p in parameters))]
+
+
+def random_points(parameters: Sequence[Parameter], count: int, seed: int) -> list[dict[str, Any]]:
+    """``count`` points drawn with ``numpy.random.default_rng(seed)``: each parameter in turn draws
+    ``count`` values, uniform on ``[low, high)`` when it has a range, else picked among its values."""
+    if count < 1:
+        raise ArgumentError(f"--random: expected a count >= 1, got {count}")
+    rng = np.random.default_rng(seed)
+    cols: list[list[Any]] = []
+    for p in parameters:
+        if p.low is not None and p.high is not None:
+            cols.append([float(v) for v in rng.uniform(p.low, p.high, size=count)])
+        elif p.values:
+            idx = rng.integers(len(p.values), size=count)
+            cols.append([p.values[i] for i in idx])
+        else:
+            raise ArgumentError(f"--vary {p.name}: give a range or values")
+    names = [p.name for p in parameters]
+    return [dict(zip(names, row)) for row in zip(*cols)]
+
+
+_LEN_A = re.compile(r"^[la](\d+)$")
+_LEN_D = re.compile(r"^d(\d+)$")
+_TOOL = re.compile(r"^tool_([xyz])$")
+_MATERIAL = re.compile(r"^material(?:_(\d+))?$")
+_DENSITY = re.compile(r"^density(?:_(\d+))?$")
+_MASS_SCALE = re.compile(r"^mass_scale(?:_(\d+))?$")
+_COM = re.compile(r"^com_([xyz])_(\d+)$")
+_DRIVE = re.compile(r"^(viscous|coulomb)(?:_(\d+))?$")
+_GAIN = re.compile(r"^(kp|kd|ki)(\d+)$")
+_GAIN_SCALE = re.compile(r"^(kp|kd|ki)_scale$")
+
+
+def _index(m: re.Match[str]) -> int | None:
+    """The optional ``_K`` index of a name (None when absent)."""
+    return int(m.group(1)) if m.group(1) else None
+
+
+def kind_of(name: str) -> tuple[str, Any]:
+    """``(kind, detail)`` of a parameter name, without checking it against a robot: ``("dh_a", K)``,
+    ``("dh_d", K)``, ``("tool", axis)``, ``("payload", None)``, ``("material" | "density" |
+    "mass_scale", K or None)``, ``("com", (axis, K))``, ``("drive", (key, K or None))``, ``("gain",
+    (key, K))``, ``("gain_scale", key)``, ``("noise" | "noise_qd" | "noise_seed", None)`` or
+    ``("unknown", None)``."""
+    if m := _LEN_A.match(name):
+        return "dh_a", int(m.group(1))
+    if m := _LEN_D.match(name):
+        return "dh_d", int(m.group(1))
+    if m := _TOOL.match(name):
+        return "tool", "xyz".index(m.group(1))
+    if name == "payload_mass":
+        return "payload", None
+    for kind, pattern in (
+        ("material", _MATERIAL),
+        ("density", _DENSITY),
+        ("mass_scale", _MASS_SCALE),
+    ):
+        if m := pattern.match(name):
+            return kind, _index(m)
+    if m := _COM.match(name):
+        return "com", ("xyz".index(m.group(1)), int(m.group(2)))
+    if m := _DRIVE.match(name):
+        return "drive", (m.group(1), int(m.group(2)) if m.group(2) else None)
+    if m := _GAIN.match(name):
+        return "gain", (m.group(1), int(m.group(2)))
+    if m := _GAIN_SCALE.match(name):
+        return "gain_scale", m.group(1)
+    if name in ("noise", "noise_qd", "noise_seed"):
+        return name, None
+    return "unknown", None
+
+
+#: Parameter kinds that change the robot (the rest change the controller or the options).
+ROBOT_KINDS = (
+    "dh_a",
+    "dh_d",
+    "tool",
+    "payload",
+    "material",
+    "density",
+    "mass_scale",
+    "com",
+    "drive",
+)
+
+
+def parameter_names(robot: Robot) -> list[str]:
+    """The parameter names that apply to ``robot`` (one example per family)."""
+    n = robot.n
+    out = []
+    if robot.convention != "general":
+        for k, row in enumerate(robot.dh, start=1):
+            out.append(f"l{k}")
+            if row.joint_type == "revolute":
+                out.append(f"d{k}")
+        out += [f"l{n + 1}", f"d{n + 1}"]
+    out += ["tool_x", "tool_y", "tool_z", "payload_mass"]
+    if any(not link.explicit for link in robot.links):
+        out += ["material", "material_K", "density", "density_K"]
+    out += ["mass_scale", "mass_scale_K", "com_x_K", "com_y_K", "com_z_K"]
+    out += ["viscous", "viscous_K", "coulomb", "coulomb_K"]
+    out += [f"kp{k}" for k in range(1, n + 1)] + [f"kd{k}" for k in range(1, n + 1)]
+    out += ["kiK (pid)", "kp_scale", "kd_scale", "ki_scale", "noise", "noise_qd"]
+    return out
+
+
+def check_parameters(robot: Robot, names: Iterable[str], controller: str = "pd") -> None:
+    """Raises :class:`ArgumentError` naming the first parameter that does not apply to ``robot``
+    (or :class:`ModelError` when ``robot`` has no inertial parameters to simulate)."""
+    if not robot.has_inertia:
+        raise ModelError(f"{robot.name}: sweeps simulate, so they need inertial parameters")
+    seen = set()
+    for name in names:
+        if name in seen:
+            raise ArgumentError(f"--vary {name}: given twice")
+        seen.add(name)
+        kind, detail = kind_of(name)
+        if kind == "unknown":
+            _unknown(robot, name)
+        if kind in ("dh_a", "dh_d"):
+            _check_dh_entry(robot, name, kind, detail)
+        _check_index(robot.n, name, kind, detail)
+        if kind in ("material", "density"):
+            _check_material_applies(robot, name, detail)
+        wants_ki = (kind == "gain" and detail[0] == "ki") or (
+            kind == "gain_scale" and detail == "ki"
+        )
+        if wants_ki and controller != "pid":
+            raise ArgumentError(f"--vary {name}: only the pid controller has ki")
+
+
+def _unknown(robot: Robot, name: str) -> None:
+    """Raises for an unknown name, with the closest known one and the robot's parameters."""
+    names = parameter_names(robot)
+    close = difflib.get_close_matches(name, names, n=1)
+    dym = f" (did you mean {close[0]!r}?)" if close else ""
+    raise ArgumentError(
+        f"--vary {name}: unknown parameter{dym}; parameters of {robot.name}: {', '.join(names)}"
+    )
+
+
+def _check_dh_entry(robot: Robot, name: str, kind: str, k: int) -> None:
+    """An ``a``/``d`` entry of DH row K must exist (K = n + 1: the tool) and be a design length."""
+    n = robot.n
+    if robot.convention == "general":
+        raise ArgumentError(f"--vary {name}: {robot.name} is a general chain: no DH table")
+    if not 1 <= k <= n + 1:
+        raise ArgumentError(f"--vary {name}: DH rows are 1..{n} (and {n + 1} for the tool)")
+    if kind == "dh_d" and k <= n and robot.dh[k - 1].joint_type == "prismatic":
+        raise ArgumentError(
+            f"--vary {name}: d of row {k} is the variable of prismatic joint {k} "
+            f"({robot.joint_names[k - 1]}), not a design length"
+        )
+
+
+def _check_index(n: int, name: str, kind: str, detail: Any) -> None:
+    """The link or joint index K of a name must be one of the robot's, 1..n."""
+    if kind in ("material", "density", "mass_scale") and detail is not None:
+        if not 1 <= detail <= n:
+            raise ArgumentError(f"--vary {name}: links are 1..{n}")
+    if kind == "com" and not 1 <= detail[1] <= n:
+        raise ArgumentError(f"--vary {name}: links are 1..{n}")
+    if kind == "drive" and detail[1] is not None and not 1 <= detail[1] <= n:
+        raise ArgumentError(f"--vary {name}: joints are 1..{n}")
+    if kind == "gain" and not 1 <= detail[1] <= n:
+        raise ArgumentError(f"--vary {name}: joints are 1..{n}")
+
+
+def _check_material_applies(robot: Robot, name: str, link: int | None) -> None:
+    """A material or density needs links whose mass properties come from shapes."""
+    if link is None and all(lk.explicit for lk in robot.links):
+        raise ArgumentError(
+            f"--vary {name}: {robot.name}'s links give their mass properties as numbers, "
+            "so a material or density does not change them"
+        )
+    if link is not None and robot.links[link - 1].explicit:
+        raise ArgumentError(
+            f"--vary {name}: link {link} ({robot.links[link - 1].name}) gives its mass "
+            "properties as numbers, so a material or density does not change it"
+        )

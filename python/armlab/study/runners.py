@@ -1,0 +1,232 @@
+"""Where a study's chunks of points run: :class:`LocalRunner` (the default) runs them here, one
+after another, each on all cores; :class:`DaskRunner` submits the same chunks as tasks to a Dask
+distributed cluster (the workers must have armlab installed), with its retry policy for tasks that
+fail. Both run the same function (:func:`armlab.study.chunks.run_chunk`) on the same inputs, so for
+the same seed they give the same rows. :func:`run_points` cuts points into chunks, runs them on a
+runner and puts the rows back in order.
+
+>>> import armlab
+>>> from armlab.study.experiment import Experiment
+>>> from armlab.study.objective import Objective
+>>> from armlab.study.runners import run_points
+>>> robot = armlab.load("prrr")
+>>> rows = run_points(robot, [{"kp_scale": 1.0}, {"kp_scale": 2.0}],
+...                   setup=Experiment(duration=0.2).resolve(robot), objective=Objective())
+>>> [(r["point"], r["kp_scale"], r["status"]) for r in rows]
+[(0, 1.0, 'ok'), (1, 2.0, 'ok')]
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable, Iterator, Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+from armlab.errors import ArgumentError
+from armlab.model.robot import Robot
+from armlab.study.chunks import failed_row, failure_reason, run_chunk
+from armlab.study.digest import digest
+from armlab.study.metrics import metric_columns
+from armlab.study.objective import Objective
+
+__all__ = ["ChunkFailure", "DaskRunner", "LocalRunner", "Runner", "make_runner", "run_points"]
+
+
+@dataclass
+class ChunkFailure:
+    """A chunk that could not be run (its task failed after its retries, or its workers kept dying)."""
+
+    reason: str
+
+
+class LocalRunner:
+    """Runs chunks on this machine, one after another; each chunk uses every core (see
+    :mod:`armlab.study.chunks`). ``threads``: robots simulated at once within a chunk (default: the
+    core count)."""
+
+    name = "local"
+
+    def __init__(self, threads: int | None = None) -> None:
+        self.threads = threads
+        self.workers = 1
+
+    def imap(
+        self, fn: Callable[[Any], Any], tasks: Sequence[Any]
+    ) -> Iterator[tuple[int, Any | ChunkFailure]]:
+        """Yields ``(task index, result)`` as each task finishes (here: in order)."""
+        for i, t in enumerate(tasks):
+            if self.threads is not None:
+                t = {**t, "threads": self.threads}
+            yield i, fn(t)
+
+    def close(self) -> None:
+        """Nothing to release."""
+
+
+class DaskRunner:
+    """Submits chunks as tasks to a Dask distributed cluster (``pip install distributed``).
+
+    ``address``: the scheduler (``tcp://host:8786``), or pass ``client`` (a ``distributed.Client``).
+    ``retries``: how many times a task that raised is run again (Dask's ``retries``). A task whose
+    worker dies is rescheduled on another worker by the scheduler, up to its
+    ``distributed.scheduler.allowed-failures`` (3 by default); after that its chunk is recorded as
+    ``lost``. Results come back as the tasks finish and are put in order by the caller."""
+
+    name = "dask"
+
+    def __init__(
+        self,
+        address: str | None = None,
+        *,
+        client: Any = None,
+        retries: int = 2,
+        timeout: float = 30.0,
+    ) -> None:
+        try:
+            import distributed
+        except ImportError:  # pragma: no cover - depends on the environment
+            raise ArgumentError(
+                "--dask needs the 'distributed' package: pip install 'armlab[dask]' "
+                "(or pip install distributed)"
+            ) from None
+        self._distributed = distributed
+        self._own = client is None
+        if client is None:
+            if not address:
+                raise ArgumentError("DaskRunner: give a scheduler address or a client")
+            try:
+                client = distributed.Client(address, timeout=timeout)
+            except (OSError, TimeoutError) as e:
+                raise ArgumentError(f"--dask {address}: cannot reach the scheduler: {e}") from None
+        self.client = client
+        self.retries = int(retries)
+
+    @property
+    def workers(self) -> int:
+        """The cluster's worker count (at least 1)."""
+        return max(1, len(self.client.scheduler_info().get("workers", {})))
+
+    def imap(
+        self, fn: Callable[[Any], Any], tasks: Sequence[Any]
+    ) -> Iterator[tuple[int, Any | ChunkFailure]]:
+        """Submits every task, then yields ``(task index, result)`` as each finishes."""
+        tag = digest([time.time_ns(), id(self)])[:10]
+        futures = [
+            self.client.submit(
+                fn, t, key=f"armlab-chunk-{tag}-{i}", pure=False, retries=self.retries
+            )
+            for i, t in enumerate(tasks)
+        ]
+        index = {f.key: i for i, f in enumerate(futures)}
+        try:
+            for fut in self._distributed.as_completed(futures):
+                i = index[fut.key]
+                try:
+                    yield i, fut.result()
+                except Exception as e:  # noqa: BLE001  (a lost chunk is recorded, not raised)
+                    yield i, ChunkFailure(failure_reason(e))
+        finally:
+            self.client.cancel([f for f in futures if not f.done()])
+
+    def close(self) -> None:
+        """Closes the client when this runner opened it."""
+        if self._own:
+            self.client.close()
+
+
+Runner = LocalRunner | DaskRunner
+
+
+def make_runner(dask: str | Any | None = None, *, retries: int = 2) -> Runner:
+    """:class:`LocalRunner` for None, else a :class:`DaskRunner` for a scheduler address or client
+    (a runner is returned as it is); ``retries`` as in :class:`DaskRunner`."""
+    if dask is None or dask == "":
+        return LocalRunner()
+    if isinstance(dask, (LocalRunner, DaskRunner)):
+        return dask
+    if isinstance(dask, str):
+        return DaskRunner(dask, retries=retries)
+    return DaskRunner(client=dask, retries=retries)
+
+
+def default_chunk_size(runner: Runner, points: int, local: int) -> int:
+    """Points per chunk: ``local`` on this machine, about four chunks per worker on a cluster."""
+    if runner.name == "local":
+        return local
+    return max(1, math.ceil(points / (4 * runner.workers)))
+
+
+def _chunk_tasks(
+    robot: Robot,
+    points: Sequence[Mapping[str, Any]],
+    idx: Sequence[int],
+    chunk_size: int,
+    common: Mapping[str, Any],
+) -> list[dict[str, Any]]:
+    """The tasks of :func:`run_chunk`: ``common`` and ``chunk_size`` points each."""
+    robot_dict = robot.to_dict()
+    total = len(points)
+    return [
+        {
+            "robot": robot_dict,
+            **common,
+            "points": [[idx[k], dict(points[k])] for k in range(s, min(s + chunk_size, total))],
+        }
+        for s in range(0, total, chunk_size)
+    ]
+
+
+def run_points(
+    robot: Robot,
+    points: Sequence[Mapping[str, Any]],
+    *,
+    setup: Mapping[str, Any],
+    objective: Objective,
+    runner: Runner | None = None,
+    chunk_size: int | None = None,
+    seed: int = 0,
+    workspace: Mapping[str, Any] | None = None,
+    indices: Sequence[int] | None = None,
+    progress: Callable[[int, int], None] | None = None,
+    on_chunk: Callable[[list[dict[str, Any]]], None] | None = None,
+) -> list[dict[str, Any]]:
+    """Runs ``points`` (``{name: value}`` each, SI) of ``robot`` under the resolved ``setup``
+    (:meth:`~armlab.study.experiment.Experiment.resolve`) and returns their rows in order (see
+    :func:`~armlab.study.chunks.run_chunk`; each row also holds the point's parameters).
+    ``indices``: the points' numbers in the rows (default 0, 1, ...); ``seed``: the noise seed;
+    ``workspace``: ``{"samples", "cell", "seed"}`` of the workspace volume (default: none).
+    ``chunk_size``: points per task (default: all in one chunk locally; about four chunks per
+    worker on a cluster). ``on_chunk(rows)`` sees each chunk's rows as it finishes and
+    ``progress(done, total)`` counts points."""
+    runner = runner or LocalRunner()
+    total = len(points)
+    if total == 0:
+        return []
+    idx = list(range(total)) if indices is None else [int(i) for i in indices]
+    if chunk_size is None:
+        chunk_size = default_chunk_size(runner, total, total)
+    size = max(1, int(chunk_size))
+    common = {
+        "setup": dict(setup),
+        "objective": objective.to_dict(),
+        "workspace": dict(workspace or {"samples": 0, "cell": 0.1, "seed": seed}),
+        "seed": int(seed),
+    }
+    tasks = _chunk_tasks(robot, points, idx, size, common)
+    columns = metric_columns(robot.joint_names)
+    results: list[list[dict[str, Any]]] = [[] for _ in tasks]
+    done = 0
+    for i, res in runner.imap(run_chunk, tasks):
+        pts = tasks[i]["points"]
+        if isinstance(res, ChunkFailure):
+            res = [failed_row(k, "lost", res.reason, columns) for k, _ in pts]
+        rows = [{**params, **row} for (k, params), row in zip(pts, res)]
+        results[i] = rows
+        if on_chunk is not None:
+            on_chunk(rows)
+        done += len(rows)
+        if progress is not None:
+            progress(done, total)
+    return [r for part in results for r in part]
