@@ -48,6 +48,9 @@ from armlab.sim.trajectory import (
     Step,
     Trapezoid,
 )
+from armlab.study.robustness import monte_carlo
+from armlab.study.sweep import sweep
+from armlab.study.tune import tune
 
 __all__ = [
     "PD",
@@ -83,11 +86,14 @@ __all__ = [
     "design_pd_gains",
     "kinematics",
     "load",
+    "monte_carlo",
     "save",
     "simulate",
     "simulate_batch",
     "step_metrics",
+    "sweep",
     "tracking_rms",
+    "tune",
 ]
 
 if _core_version != __version__:  # pragma: no cover - a stale build
