@@ -1,0 +1,185 @@
+"""Type stubs of ``armlab._core``, the compiled core (crates/armlab-py).
+
+The documentation of each ``Model`` method is its docstring in the compiled module (see
+``help(armlab._core.Model.rnea)``). Joint-value arguments accept any array-like of shape ``(n,)``
+or ``(N, n)``; results are float64 arrays (``(N, ...)`` for a batch) or, for the energies of one
+state, floats.
+"""
+
+from typing import Any, final
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+__all__ = [
+    "Model",
+    "evaluate_reference",
+    "ik_analytic",
+    "ik_analytic_batch",
+    "ik_analytic_position",
+    "ik_family",
+    "ik_numeric",
+    "ik_numeric_batch",
+    "simulate",
+    "simulate_batch",
+    "__version__",
+]
+__version__: str
+
+_F64 = NDArray[np.float64]
+
+# A frozen class that cannot be subclassed.
+@final
+class Model:
+    """A validated serial-chain model (`armlab._core.Model`)."""
+
+    def __new__(
+        cls,
+        joint_types: list[str],
+        pre: ArrayLike,
+        post: ArrayLike,
+        offsets: list[float],
+        limits: ArrayLike,
+        velocity_limits: list[float],
+        effort_limits: list[float],
+        masses: list[float],
+        coms: ArrayLike,
+        inertias: ArrayLike,
+        tool: ArrayLike,
+        gravity: tuple[float, float, float] | list[float],
+        *,
+        viscous: list[float] | None = None,
+        coulomb: list[float] | None = None,
+        coulomb_velocity: list[float] | None = None,
+        stribeck: list[float] | None = None,
+        stribeck_velocity: list[float] | None = None,
+        rotor_inertia: list[float] | None = None,
+        gear_ratio: list[float] | None = None,
+    ) -> Model: ...
+    @property
+    def n(self) -> int: ...
+    def fk(self, q: ArrayLike, *, out: _F64 | None = None) -> _F64: ...
+    def fk_all(self, q: ArrayLike, *, out: _F64 | None = None) -> _F64: ...
+    def jacobian(self, q: ArrayLike, frame: str = "base", *, out: _F64 | None = None) -> _F64: ...
+    def jacobian_dot_qd(self, q: ArrayLike, qd: ArrayLike, frame: str = "base") -> _F64: ...
+    def rnea(
+        self,
+        q: ArrayLike,
+        qd: ArrayLike,
+        qdd: ArrayLike,
+        f_tool: ArrayLike | None = None,
+        *,
+        friction: bool = True,
+        out: _F64 | None = None,
+    ) -> _F64: ...
+    def forward_dynamics(
+        self,
+        q: ArrayLike,
+        qd: ArrayLike,
+        tau: ArrayLike,
+        f_tool: ArrayLike | None = None,
+        *,
+        out: _F64 | None = None,
+    ) -> _F64: ...
+    def forward_dynamics_crba(
+        self,
+        q: ArrayLike,
+        qd: ArrayLike,
+        tau: ArrayLike,
+        f_tool: ArrayLike | None = None,
+        *,
+        out: _F64 | None = None,
+    ) -> _F64: ...
+    def mass_matrix(self, q: ArrayLike, *, out: _F64 | None = None) -> _F64: ...
+    def inverse_mass_matrix(self, q: ArrayLike, *, out: _F64 | None = None) -> _F64: ...
+    def coriolis(self, q: ArrayLike, qd: ArrayLike, *, out: _F64 | None = None) -> _F64: ...
+    def gravity(self, q: ArrayLike, *, out: _F64 | None = None) -> _F64: ...
+    def bias(self, q: ArrayLike, qd: ArrayLike, *, out: _F64 | None = None) -> _F64: ...
+    def kinetic_energy(
+        self, q: ArrayLike, qd: ArrayLike, *, out: _F64 | None = None
+    ) -> float | _F64: ...
+    def potential_energy(self, q: ArrayLike, *, out: _F64 | None = None) -> float | _F64: ...
+
+# Inverse kinematics (armlab.model's robot.ik, robot.ik_numeric, robot.ik_position).
+
+def ik_family(model: Model) -> tuple[dict[str, Any] | None, str]: ...
+def ik_analytic(
+    model: Model,
+    target: _F64,
+    tol_position: float,
+    tol_orientation: float,
+    names: list[str],
+) -> dict[str, Any]: ...
+def ik_analytic_position(
+    model: Model,
+    position: tuple[float, float, float] | list[float],
+    fix: str,
+    value: float,
+    tol_position: float,
+    names: list[str],
+) -> dict[str, Any]: ...
+def ik_analytic_batch(
+    model: Model,
+    target: _F64,
+    tol_position: float,
+    tol_orientation: float,
+    slots: int,
+) -> tuple[
+    _F64,
+    NDArray[np.bool_],
+    _F64,
+    _F64,
+    NDArray[np.uint32],
+    NDArray[np.uint8],
+    _F64 | None,
+]: ...
+def ik_numeric(
+    model: Model,
+    target: _F64,
+    task: str,
+    weights: tuple[float, float, float, float, float, float] | list[float] | None,
+    q0: list[float] | None,
+    seed: int,
+    attempts: int,
+    max_iter: int,
+    tol_position: float,
+    tol_orientation: float,
+    damping: str,
+    lam: float | None,
+    all_solutions: bool,
+    joint_limits: bool,
+    names: list[str],
+) -> dict[str, Any]: ...
+def ik_numeric_batch(
+    model: Model,
+    target: _F64,
+    task: str,
+    weights: tuple[float, float, float, float, float, float] | list[float] | None,
+    q0: list[float],
+    seed: int,
+    attempts: int,
+    max_iter: int,
+    tol_position: float,
+    tol_orientation: float,
+    damping: str,
+    lam: float | None,
+    all_solutions: bool,
+    joint_limits: bool,
+) -> tuple[_F64, NDArray[np.bool_], _F64, _F64, NDArray[np.uint32], NDArray[np.uint32]]: ...
+
+# Simulation (armlab.sim).
+
+def simulate(
+    model: Model,
+    controller_spec: dict[str, Any],
+    reference_spec: dict[str, Any],
+    q0: ArrayLike,
+    qd0: ArrayLike,
+    opts: dict[str, Any],
+) -> dict[str, Any]: ...
+def simulate_batch(
+    model: Model, jobs: list[tuple[Any, ...]], opts: dict[str, Any]
+) -> list[dict[str, Any] | BaseException]: ...
+def evaluate_reference(
+    spec: dict[str, Any], times: list[float], n: int
+) -> tuple[_F64, _F64, _F64]: ...
