@@ -28,7 +28,9 @@ from __future__ import annotations
 from typing import Annotated, Any
 
 import typer
-from rich.console import Console
+
+from armlab.cli._common import fail, load_robot
+from armlab.errors import ArmlabError
 
 __all__ = ["derive", "register", "WHAT", "FORMATS"]
 
@@ -36,11 +38,6 @@ WHAT = ("fk", "jacobian", "mass", "coriolis", "gravity")
 FORMATS = ("latex", "markdown", "python")
 _NAMES = {"fk": "T_{0P}", "jacobian": "J", "mass": "M", "coriolis": "C", "gravity": "g"}
 _DYNAMICS = {"mass": "mass_matrix", "coriolis": "coriolis", "gravity": "gravity"}
-
-
-def _fail(msg: str) -> None:
-    Console(stderr=True).print(f"[bold red]error:[/] {msg}", highlight=False)
-    raise typer.Exit(2)
 
 
 def _parse_lock(text: str | None, robot: Any) -> dict[int, float]:
@@ -60,23 +57,23 @@ def _parse_lock(text: str | None, robot: Any) -> dict[int, float]:
             try:
                 index = int(key) - 1
             except ValueError:
-                _fail(
+                fail(
                     f"--lock: {key!r} is neither a joint number (1..{robot.n}) nor a joint name "
                     f"({', '.join(robot.joint_names)})"
                 )
             if not 0 <= index < robot.n:
-                _fail(f"--lock: joint number {key} outside 1..{robot.n}")
+                fail(f"--lock: joint number {key} outside 1..{robot.n}")
         try:
             x = float(value) if value.strip() else 0.0
         except ValueError:
-            _fail(f"--lock: {item!r}: expected a number after '=', got {value!r}")
+            fail(f"--lock: {item!r}: expected a number after '=', got {value!r}")
         if x != x or x in (float("inf"), float("-inf")):
-            _fail(f"--lock: {item!r}: the value must be finite")
+            fail(f"--lock: {item!r}: the value must be finite")
         if index in out:
-            _fail(f"--lock: joint {index + 1} given twice")
+            fail(f"--lock: joint {index + 1} given twice")
         out[index] = x
     if len(out) == robot.n:
-        _fail("--lock: every joint is locked; nothing moves")
+        fail("--lock: every joint is locked; nothing moves")
     return out
 
 
@@ -206,26 +203,20 @@ def derive(
     ] = True,
 ) -> None:
     """Closed-form kinematics or dynamics of a DH model, derived by SymPy."""
-    import armlab
-    from armlab.errors import ArmlabError
-
     if what not in WHAT:
-        _fail(f"--what: expected one of {', '.join(WHAT)}, got {what!r}")
+        fail(f"--what: expected one of {', '.join(WHAT)}, got {what!r}")
     if fmt not in FORMATS:
-        _fail(f"--format: expected one of {', '.join(FORMATS)}, got {fmt!r}")
-    try:
-        r = armlab.load(robot)
-    except ArmlabError as e:
-        _fail(str(e))
+        fail(f"--format: expected one of {', '.join(FORMATS)}, got {fmt!r}")
+    r = load_robot(robot)
     if r.dh is None:
-        _fail(f"{r.name}: a general (non-DH) chain has no DH table to derive from")
+        fail(f"{r.name}: a general (non-DH) chain has no DH table to derive from")
     if what in _DYNAMICS and not r.has_inertia:
-        _fail(f"{r.name}: no inertial parameters ([[link]] tables) to derive the dynamics from")
+        fail(f"{r.name}: no inertial parameters ([[link]] tables) to derive the dynamics from")
     locks = _parse_lock(lock, r)
     try:
         text = derivation(r, what, fmt, lock=locks, symbols=symbols, cse=cse, simplify=simplify)
     except ArmlabError as e:
-        _fail(str(e))
+        fail(str(e))
     typer.echo(text.rstrip("\n"))
 
 

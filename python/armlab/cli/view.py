@@ -13,27 +13,17 @@ from typing import Annotated
 import typer
 from rich.console import Console
 
+import armlab
+from armlab.cli._common import ROBOT_HELP, fail, load_robot
+from armlab.errors import ArmlabError
+
 __all__ = ["view", "register"]
-
-
-def _robot_help() -> str:
-    from armlab.io.load import bundled_models
-
-    return f"A bundled model name ({', '.join(bundled_models())}) or a .toml/.urdf path."
-
-
-_ROBOT_HELP = _robot_help()
-
-
-def _fail(msg: str) -> None:
-    Console(stderr=True).print(f"[bold red]error:[/] {msg}", highlight=False)
-    raise typer.Exit(2)
 
 
 def view(
     robot: Annotated[
         str,
-        typer.Argument(help=_ROBOT_HELP),
+        typer.Argument(help=ROBOT_HELP),
     ],
     port: Annotated[
         int,
@@ -65,29 +55,23 @@ def view(
 ) -> None:
     """Open the interactive 3D viewer in the browser: joint sliders, a draggable IK target,
     trajectory playback, DH frames. Serves until Ctrl+C."""
-    import armlab
-    from armlab.errors import ArmlabError
-
-    try:
-        r = armlab.load(robot)
-    except ArmlabError as e:
-        _fail(str(e))
+    r = load_robot(robot)
     q = None
     if pose is not None:
         try:
             q = r.pose(pose)
-        except KeyError as e:
-            _fail(str(e.args[0]))
+        except ArmlabError as e:
+            fail(str(e.args[0]))
     traj = None
     if trajectory is not None:
         try:
             traj = armlab.Trajectory.from_npz(trajectory, r)
         except (ArmlabError, OSError, KeyError, ValueError) as e:
-            _fail(f"{trajectory}: {e}")
+            fail(f"{trajectory}: {e}")
     try:
         from armlab import viewer
     except ImportError as e:
-        _fail(f"the viewer needs viser ({e}): pip install 'viser>=1.0,<2'")
+        fail(f"the viewer needs viser ({e}): pip install 'viser>=1.0,<2'")
     msg = viewer.host_warning(host)
     if msg is not None:
         Console(stderr=False).print(f"[bold yellow]warning:[/] {msg}", highlight=False)
@@ -96,7 +80,7 @@ def view(
         try:
             viewer.view(r, host=host, port=port, trajectory=traj, block=True, q=q)
         except (ArmlabError, OSError) as e:
-            _fail(str(e))
+            fail(str(e))
 
 
 def register(app: typer.Typer) -> None:

@@ -1,0 +1,53 @@
+"""``armlab export ROBOT``: a model written as URDF, MJCF or armlab TOML.
+
+    armlab export prrr --urdf prrr.urdf --mjcf prrr.xml --toml prrr.toml
+
+:func:`register` adds the command to the ``armlab`` typer app.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import typer
+
+import armlab
+from armlab.cli._common import ROBOT_HELP, console, fail, load_robot
+from armlab.errors import ArmlabError
+
+__all__ = ["export", "register"]
+
+
+def export(
+    robot: str = typer.Argument(..., help=ROBOT_HELP),
+    urdf: Path = typer.Option(None, "--urdf", help="Write a URDF file here (meshes beside it)."),
+    mjcf: Path = typer.Option(None, "--mjcf", help="Write a MuJoCo MJCF file here."),
+    toml: Path = typer.Option(
+        None, "--toml", help="Write the model as an armlab TOML file (SI keys)."
+    ),
+) -> None:
+    """Export a robot to URDF, MJCF or armlab TOML, with kinematics, limits, inertials and geometry."""
+    r = load_robot(robot)
+    if urdf is None and mjcf is None and toml is None:
+        fail("nothing to do: give --urdf PATH, --mjcf PATH and/or --toml PATH")
+    try:
+        if urdf is not None:
+            from armlab.io import urdf as _urdf
+
+            _urdf.write_urdf(r, urdf)
+            console.print(f"wrote {urdf}")
+        if mjcf is not None:
+            from armlab.io import mjcf as _mjcf
+
+            _mjcf.write_mjcf(r, mjcf)
+            console.print(f"wrote {mjcf}")
+        if toml is not None:
+            armlab.save(r, toml)
+            console.print(f"wrote {toml}")
+    except (ArmlabError, OSError) as e:
+        fail(str(e))
+
+
+def register(app: typer.Typer) -> None:
+    """Adds ``export`` to ``app``."""
+    app.command(name="export")(export)
