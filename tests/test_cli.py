@@ -156,3 +156,56 @@ def test_simulate_command_bad_input(args, message):
     r = run("simulate", "prrr", "--duration", "0.1", *args)
     assert r.exit_code == 2
     assert message in " ".join(r.output.split())
+
+
+def test_help_lists_every_command_group_in_order():
+    out = run("--help").output
+    commands = out[out.index("Commands") :]
+    listed = [ln.split()[1] for ln in commands.splitlines() if ln.startswith("│ ") and ln[2] != " "]
+    names = "info fk ik export simulate scenario demo tune sweep montecarlo view derive report"
+    assert listed == names.split()
+
+
+def test_help_imports_no_optional_dependency():
+    code = (
+        "import sys\n"
+        "from armlab.cli import app\n"
+        "try:\n"
+        "    app(['--help'])\n"
+        "except SystemExit:\n"
+        "    pass\n"
+        "heavy = ('matplotlib', 'sympy', 'viser', 'mujoco', 'armlab.viz', 'armlab.report')\n"
+        "print([m for m in heavy if m in sys.modules])\n"
+    )
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert p.returncode == 0, p.stderr
+    assert p.stdout.strip().splitlines()[-1] == "[]"
+
+
+def test_fail_prints_the_message_as_written_and_exits_2():
+    import typer
+
+    from armlab.cli._common import fail
+
+    app = typer.Typer()
+
+    @app.command()
+    def broken() -> None:
+        fail("key [bold] of links[0] in [[link]]")
+
+    r = runner.invoke(app, [])
+    assert r.exit_code == 2
+    assert "error: key [bold] of links[0] in [[link]]" in r.output
+
+
+def test_print_json_writes_arrays_numpy_scalars_paths_and_non_finite_floats(capsys):
+    from pathlib import Path
+
+    from armlab.cli._common import print_json
+
+    print_json(
+        {"a": np.arange(3.0).reshape(1, 3), "n": np.int64(4), "p": Path("x/y"), "x": math.inf}
+    )
+    out = capsys.readouterr().out
+    assert json.loads(out) == {"a": [[0.0, 1.0, 2.0]], "n": 4, "p": "x/y", "x": math.inf}
+    assert out.endswith("}\n") and '"x": Infinity' in out

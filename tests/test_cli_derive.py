@@ -127,5 +127,5 @@ def test_unknown_robot_and_missing_inertia(tmp_path):
         '[[joint]]\nname = "q1"\ntype = "revolute"\na = 0.5\n'
     )
     res = run(str(p), "--what", "mass")
-    assert res.exit_code == 2 and "no inertial parameters" in res.output
+    assert res.exit_code == 2 and "no inertial parameters ([[link]] tables)" in res.output
     assert run(str(p), "--what", "fk").exit_code == 0
