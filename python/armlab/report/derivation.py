@@ -101,7 +101,7 @@ def report_reduced() -> tuple[Any, Any]:
     )
     sigma1 = lg2 * m2 * s4 * (d4 - l3 * c3)
     M = sp.ImmutableMatrix([[m11, sigma1], [sigma1, m2 * lg2**2 + i23]])
-    g0 = sp.Float(9.81, 3)
+    g0 = sp.Rational(981, 100)  # 9.81 m/s^2 exactly (a 3-digit Float is 9.8105)
     G = sp.ImmutableMatrix(
         [
             [-g0 * m2 * (d4 * c3 + lg2 * c4 * s3) - g0 * lg1 * m1 * c3],

@@ -60,7 +60,7 @@ def _reduced_model(dyn: Any) -> str:
     m_rep, g_rep = report_reduced()
     rq = sp.symbols("theta3 theta4", real=True)
     out.append(matrix_entries("M", m_rep, lambda e: short_trig(e, rq), sup="report"))
-    out.append(formula(msub("G", "report"), "=", short_trig(g_rep, rq)))
+    out.append(formula(msub("G", "report"), "=", short_trig(decimal_rationals(g_rep), rq)))
     return "".join(out)
 
 
