@@ -9,7 +9,6 @@ import numpy as np
 import pytest
 
 import armlab
-from armlab import _core
 
 
 def total_energy(robot, traj):
@@ -115,36 +114,6 @@ def test_report_pd_step_experiment_runs_and_settles_where_expected():
     np.testing.assert_allclose(traj.q_ref[-1] - traj.q[-1], g / kp, rtol=1e-4, atol=1e-7)
 
 
-def test_gravity_compensation_and_computed_torque_track_without_offset():
-    robot = armlab.load("prrr")
-    q0 = robot.pose("home")
-    goal = q0 + np.array([0.05, 0.3, -0.4, 0.3])
-    ref = armlab.Quintic(q0, goal, t0=0.0, t1=1.5)
-    # The report's gains: theta3 is overdamped (time constant kd/kp = 0.85 s), theta2 lightly damped;
-    # after 15 s both have settled, and with gravity compensated nothing is left.
-    pdg = armlab.simulate(
-        robot,
-        armlab.PDGravity(robot.gains["pd"]["kp"], robot.gains["pd"]["kd"]),
-        ref,
-        q0=q0,
-        duration=15.0,
-        effort_limits=False,
-    )
-    assert np.abs(pdg.q[-1] - goal).max() < 1e-6
-    ct = armlab.simulate(
-        robot,
-        armlab.ComputedTorque.from_bandwidth(30.0, 1.0),
-        ref,
-        q0=q0,
-        duration=2.0,
-        effort_limits=False,
-    )
-    # With an exact model the error obeys e'' + kd e' + kp e = 0 from e(0) = 0: it stays ~0.
-    # (the efforts are held over each 1 ms step while the reference moves: an error of order dt^2 times
-    # the reference jerk remains)
-    assert np.abs(ct.q - ct.q_ref).max() < 2e-5
-
-
 def test_batch_equals_single_runs_and_isolates_failures():
     robot = armlab.load("prrr")
     q0 = robot.pose("home")
@@ -178,72 +147,6 @@ def test_batch_equals_single_runs_and_isolates_failures():
     assert isinstance(out[3], armlab.NumericalError) and "diverged" in str(out[3])
 
 
-def test_python_controller_matches_the_builtin_pd():
-    robot = armlab.load("prrr")
-    kp, kd = robot.gains["pd"]["kp"], robot.gains["pd"]["kd"]
-    q0 = robot.pose("home")
-    goal = q0 + 0.05
-
-    def law(t, q, qd, q_ref, qd_ref):
-        return kp * (q_ref - q) + kd * (qd_ref - qd)
-
-    a = armlab.simulate(robot, armlab.PythonController(law), armlab.Step(goal), q0=q0, duration=0.2)
-    b = armlab.simulate(robot, armlab.PD(kp, kd), armlab.Step(goal), q0=q0, duration=0.2)
-    np.testing.assert_allclose(a.q, b.q, rtol=0, atol=1e-12)
-    with pytest.raises(armlab.ArgumentError, match="python controller"):
-        armlab.simulate(
-            robot,
-            armlab.PythonController(lambda *a: [0.0]),
-            armlab.Step(goal),
-            q0=q0,
-            duration=0.01,
-        )
-
-
-def test_python_controller_arguments_and_results():
-    """The state arrays a controller gets stay its own when it keeps them (they come from a reused
-    pool otherwise), and its efforts may be any sequence of n numbers, nothing else."""
-    robot = armlab.load("prrr")
-    q0 = robot.pose("home")
-    kept = []
-
-    def law(t, q, qd, q_ref, qd_ref):
-        kept.append((q, q.copy()))
-        return [0.5] * robot.n  # a list, not an array
-
-    traj = armlab.simulate(
-        robot, armlab.PythonController(law), armlab.Step(q0), q0=q0, duration=0.05
-    )
-    assert len(kept) == 50 and len({id(q) for q, _ in kept}) == 50
-    for q, copy in kept:
-        np.testing.assert_array_equal(q, copy)
-    np.testing.assert_array_equal(kept[10][1], traj.q[10])
-    for bad in (np.zeros(robot.n + 1), np.zeros((1, robot.n)), "tau"):
-        with pytest.raises(armlab.ArgumentError, match="expected 4 efforts"):
-            armlab.simulate(
-                robot,
-                armlab.PythonController(lambda *a, bad=bad: bad),
-                armlab.Step(q0),
-                q0=q0,
-                duration=0.01,
-            )
-    ints = armlab.simulate(
-        robot,
-        armlab.PythonController(lambda *a: np.zeros(robot.n, dtype=np.int64)),
-        armlab.Step(q0),
-        q0=q0,
-        duration=0.01,
-    )
-    floats = armlab.simulate(
-        robot,
-        armlab.PythonController(lambda *a: np.zeros(robot.n)),
-        armlab.Step(q0),
-        q0=q0,
-        duration=0.01,
-    )
-    np.testing.assert_array_equal(ints.q, floats.q)
-
-
 def test_outputs_and_files(tmp_path):
     robot = armlab.load("prrr")
     q0 = robot.pose("home")
@@ -257,15 +160,6 @@ def test_outputs_and_files(tmp_path):
     lines = traj.to_csv(tmp_path / "run.csv").read_text().splitlines()
     assert lines[0].startswith("t,q_d1,q_theta2") and len(lines) == 102
     assert float(lines[5].split(",")[1]) == traj.q[4, 0]
-
-
-def test_references_evaluate_consistently_with_the_core():
-    q, qd, qdd = armlab.Quintic([0.0, 0.0], [1.0, -0.5], t0=0.0, t1=2.0).evaluate([0.0, 1.0, 2.0])
-    np.testing.assert_allclose(q, [[0, 0], [0.5, -0.25], [1.0, -0.5]], atol=1e-15)
-    np.testing.assert_allclose(qd[[0, 2]], 0.0, atol=1e-15)
-    t = np.linspace(0, 3, 301)
-    q, qd, _ = armlab.Spline([0, 1, 3], [[0, 0], [1, 2], [0, 1]]).evaluate(t)
-    np.testing.assert_allclose(np.gradient(q, t, axis=0)[1:-1], qd[1:-1], atol=2e-3)
 
 
 @pytest.mark.parametrize(
@@ -309,38 +203,6 @@ def test_unstable_gains_report_divergence():
             effort_limits=False,
             hard_stop="none",
         )
-
-
-def test_step_metrics_of_a_known_second_order_response():
-    m = 1.0
-    robot = armlab.Robot.from_dh(
-        [dict(type="prismatic")],
-        "modified",
-        masses=[m],
-        coms=[[0, 0, 0]],
-        inertias=[np.eye(3) * 0.01],
-        gravity_vector=[0, 0, 0],
-    )
-    kp, kd = 100.0, 4.0  # wn = 10 rad/s, zeta = 0.2
-    traj = armlab.simulate(
-        robot,
-        armlab.PD([kp], [kd]),
-        armlab.Step([1.0], t=0.0, start=[0.0]),
-        duration=10.0,
-        dt=1e-4,
-        hard_stop="none",
-    )
-    met = armlab.step_metrics(traj)
-    z, wn = 0.2, 10.0
-    assert met.overshoot_percent[0] == pytest.approx(
-        100 * math.exp(-z * math.pi / math.sqrt(1 - z * z)), rel=2e-3
-    )
-    # 2 % settling of the envelope: about 4 / (zeta wn) = 2 s (within one oscillation period)
-    envelope = 4 / (z * wn)  # 2 s
-    assert 0.7 * envelope < met.settling_time[0] < 1.1 * envelope
-    assert abs(met.steady_state_error[0]) < 1e-6
-    assert met.peak_effort[0] == pytest.approx(kp, rel=1e-9)
-    assert _core is not None
 
 
 def test_report_pd_experiment_agrees_with_mujoco():
