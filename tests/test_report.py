@@ -515,6 +515,15 @@ print("<hi>")
     assert page.errors == [] and page.stack == []
 
 
+def test_markdown_links_inside_the_page_and_tables_without_a_header():
+    md = "See [the summary](#summary).\n\n| | |\n|---|---|\n| 12 % | text |\n"
+    out, heads = report.markdown_to_html(md)
+    assert heads == []
+    assert '<a href="#summary">the summary</a>' in out
+    assert "<thead>" not in out
+    assert '<td class="num">12 %</td><td>text</td>' in out.replace("\n", "")
+
+
 def test_a_robot_outside_the_prrr_family_is_refused(tmp_path):
     with pytest.raises(armlab.ArgumentError, match="PRRR"):
         report.build_report(armlab.load("puma560"), tmp_path, quick=True)

@@ -53,6 +53,7 @@ class Symbolic:
 
 
 def derive(robot: Any) -> Symbolic:
+    """Everything the page derives with SymPy for ``robot`` (see :class:`Symbolic`)."""
     import sympy as sp
 
     from armlab.symbolic import SymbolicChain

@@ -26,10 +26,12 @@ __all__ = [
 
 
 def esc(text: Any) -> str:
+    """``text`` escaped for HTML text and attribute values."""
     return html.escape(str(text), quote=True)
 
 
 def slug(text: str) -> str:
+    """An id made of ``text``: lower case, runs of other characters as ``-`` (``x`` when empty)."""
     s = re.sub(r"[^a-z0-9]+", "-", text.lower()).strip("-")
     return s or "x"
 
@@ -56,6 +58,7 @@ def sci(x: float, digits: int = 2) -> str:
 
 
 def sig(x: float, digits: int = 6) -> str:
+    """A number to ``digits`` significant digits, '−' as the minus sign."""
     x = float(x)
     if not math.isfinite(x):
         return fixed(x)
@@ -71,6 +74,8 @@ def exact(x: Any) -> str:
 
 
 def td(x: float, text: str, key: str, cls: str = "num") -> str:
+    """A table cell showing ``text`` with the exact value of ``x`` in ``data-value`` and its
+    name in ``data-key``."""
     return f'<td class="{cls}" data-key="{esc(key)}" data-value="{exact(x)}">{text}</td>'
 
 
@@ -84,15 +89,18 @@ def parse_number(text: str) -> float:
 
 
 def strip_tags(text: str) -> str:
+    """The text of an HTML fragment: tags removed, character references resolved."""
     return html.unescape(re.sub(r"<[^>]+>", "", text))
 
 
 def greek(name: str) -> str:
+    """A joint name for the page: ``theta3`` as θ<sub>3</sub>, ``d1`` as d<sub>1</sub>."""
     m = re.fullmatch(r"theta(\d+)", name)
     return f"θ<sub>{m.group(1)}</sub>" if m else re.sub(r"^([a-z])(\d+)$", r"\1<sub>\2</sub>", name)
 
 
 def q_text(robot: Any, q: Sequence[float], digits: int = 4) -> str:
+    """A configuration ``q`` (n,) in words: each joint's name, value and unit (m or rad)."""
     parts = []
     for name, jt, v in zip(robot.joint_names, robot.joint_types, q):
         unit = "m" if jt == "prismatic" else "rad"

@@ -199,10 +199,12 @@ def matrix_entries(
 
 
 def mi_sub(base: str, sub: str) -> str:
+    """MathML of ``base`` with the number ``sub`` as subscript."""
     return f"<msub><mi>{esc(base)}</mi><mn>{esc(sub)}</mn></msub>"
 
 
 def msub(base: str, sub: str) -> str:
+    """MathML of ``base`` with the identifier ``sub`` as subscript."""
     return f"<msub><mi>{esc(base)}</mi><mrow><mi>{esc(sub)}</mi></mrow></msub>"
 
 

@@ -72,6 +72,8 @@ def report_ik_procedure(T: Any, l5: float, d4: float, d5: float) -> list[np.ndar
 
 
 def random_states(robot: Any, count: int, seed: int) -> list[tuple[np.ndarray, ...]]:
+    """``count`` random states ``(q, qd, qdd, tau)``, each (n,): ``q`` uniform within the limits,
+    ``qd`` and ``qdd`` standard normal, ``tau`` the gravity torque plus noise of 10 N m (or N)."""
     rng = np.random.default_rng(seed)
     qs = robot.random_q(count, seed=seed)
     out = []
