@@ -21,6 +21,7 @@ from typing import Annotated, Any
 import typer
 from rich.markup import escape
 
+import armlab
 from armlab.cli._common import (
     JSON_HELP,
     ROBOT_HELP,
@@ -30,6 +31,8 @@ from armlab.cli._common import (
     print_json,
 )
 from armlab.cli.study_tables import print_montecarlo, print_sweep, print_tune
+from armlab.errors import ArmlabError
+from armlab.study import Experiment, Objective, Perturbation, make_runner
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -82,9 +85,6 @@ def _running(dask: str | None, retries: int, label: str, quiet: bool) -> Iterato
     """``(runner, progress)`` for a study: the local runner or a Dask one, and a progress bar
     (none when ``quiet``). An :class:`~armlab.errors.ArmlabError` inside ends the command through
     :func:`fail`; the runner is closed in any case."""
-    from armlab.errors import ArmlabError
-    from armlab.study.runners import make_runner
-
     try:
         runner = make_runner(dask, retries=retries)
     except Exception as e:  # noqa: BLE001
@@ -98,10 +98,8 @@ def _running(dask: str | None, retries: int, label: str, quiet: bool) -> Iterato
         runner.close()
 
 
-def _experiment(**kw: Any) -> Any:
+def _experiment(**kw: Any) -> Experiment:
     """An :class:`~armlab.study.experiment.Experiment` of the options given (None: its default)."""
-    from armlab.study.experiment import Experiment
-
     return Experiment(**{k: v for k, v in kw.items() if v is not None})
 
 
@@ -136,13 +134,13 @@ _Objective = Annotated[
 _NoPlot = Annotated[bool, typer.Option("--no-plot", help="Write no picture.")]
 
 
-def _write_picture(draw: Any, res: Any, picture: Path) -> Path | None:
-    """Draws ``res`` into ``picture`` with ``draw(res, path)``; a study whose figure cannot be drawn
-    says why on stderr and gives no picture."""
-    from armlab.errors import ArmlabError
+def _draw_heat_maps(res: Any, picture: Path) -> Path | None:
+    """The heat maps of the sweep ``res`` in ``picture``; a sweep that has nothing to map (no
+    numeric parameter with two values) says so on stderr and gives no picture."""
+    from armlab.viz.study import plot_sweep
 
     try:
-        draw(res, picture)
+        plot_sweep(res, picture)
     except ArmlabError as e:
         err_console().print(f"[yellow]no plot:[/] {escape(str(e))}", highlight=False)
         return None
@@ -190,7 +188,6 @@ def tune(
     """Tune controller gains on the step experiment with a real optimiser (differential evolution
     or CMA-ES), each generation simulated as one batch; prints the gains and metrics before and
     after, and plots the step responses side by side."""
-    from armlab.study.tune import tune as run_tune
     from armlab.viz.study import plot_tuning
 
     r = load_robot(robot)
@@ -199,7 +196,7 @@ def tune(
         exp = _experiment(
             duration=duration, dt=dt, integrator=integrator, step_fraction=step_fraction
         )
-        res = run_tune(
+        res = armlab.tune(
             r,
             controller,
             reference=reference,
@@ -280,10 +277,6 @@ def sweep(
     """Sweep design parameters and gains (a grid or random points), one simulated step experiment
     per point; writes the table (CSV or Parquet) and heat maps of settling time, peak effort, time
     at the effort limit and workspace volume."""
-    from armlab.study.objective import Objective
-    from armlab.study.sweep import sweep as run_sweep
-    from armlab.viz.study import plot_sweep
-
     r = load_robot(robot)
     if not vary:
         fail("give at least one --vary NAME=...")
@@ -296,7 +289,7 @@ def sweep(
             reference=reference,
             step_fraction=step_fraction,
         )
-        res = run_sweep(
+        res = armlab.sweep(
             r,
             vary,
             random=random,
@@ -314,7 +307,7 @@ def sweep(
         )
     picture = None
     if not no_plot and (plot is not None or out is not None):
-        picture = _write_picture(plot_sweep, res, plot or out.with_suffix(".png"))
+        picture = _draw_heat_maps(res, plot or out.with_suffix(".png"))
     if as_json:
         print_json(_sweep_json(res, r.name, picture))
         return
@@ -408,7 +401,6 @@ def montecarlo(
     """Monte Carlo robustness of a controller: perturb link masses (and CoMs, payload, sensor noise)
     within stated bounds and report the spread of the step-response metrics. The model file's joint
     friction is used as it is unless --viscous/--coulomb ranges are given."""
-    from armlab.study.robustness import Perturbation, monte_carlo
 
     r = load_robot(robot)
     g = _gains(gains, controller, {"kp": kp, "kd": kd, "ki": ki})
@@ -430,7 +422,7 @@ def montecarlo(
             step_fraction=step_fraction,
             gains=g or None,
         )
-        res = monte_carlo(
+        res = armlab.monte_carlo(
             r,
             samples=samples,
             perturbation=pert,
