@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 import time
 from pathlib import Path
+from typing import Annotated
 
 import numpy as np
 import typer
@@ -129,8 +130,8 @@ def _design_report(r: armlab.Robot, out: Path) -> list[Path]:
 
 
 def demo(
-    robot: str = typer.Argument("prrr", help=ROBOT_HELP),
-    out: Path = typer.Option(Path("out"), "--out", help="Folder for the figures."),
+    robot: Annotated[str, typer.Argument(help=ROBOT_HELP)] = "prrr",
+    out: Annotated[Path, typer.Option("--out", help="Folder for the figures.")] = Path("out"),
 ) -> None:
     """The flagship workflow on the PRRR arm: the model, its kinematics, the report's IK example solved
     correctly, the report's PD step experiment (5 s at 1 kHz) with its metrics, and the figures."""

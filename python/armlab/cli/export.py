@@ -8,6 +8,7 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Annotated
 
 import typer
 
@@ -19,12 +20,14 @@ __all__ = ["export", "register"]
 
 
 def export(
-    robot: str = typer.Argument(..., help=ROBOT_HELP),
-    urdf: Path = typer.Option(None, "--urdf", help="Write a URDF file here (meshes beside it)."),
-    mjcf: Path = typer.Option(None, "--mjcf", help="Write a MuJoCo MJCF file here."),
-    toml: Path = typer.Option(
-        None, "--toml", help="Write the model as an armlab TOML file (SI keys)."
-    ),
+    robot: Annotated[str, typer.Argument(help=ROBOT_HELP)],
+    urdf: Annotated[
+        Path, typer.Option("--urdf", help="Write a URDF file here (meshes beside it).")
+    ] = None,
+    mjcf: Annotated[Path, typer.Option("--mjcf", help="Write a MuJoCo MJCF file here.")] = None,
+    toml: Annotated[
+        Path, typer.Option("--toml", help="Write the model as an armlab TOML file (SI keys).")
+    ] = None,
 ) -> None:
     """Export a robot to URDF, MJCF or armlab TOML, with kinematics, limits, inertials and geometry."""
     r = load_robot(robot)

@@ -23,7 +23,7 @@ from armlab.cli._common import JSON_HELP, ROBOT_HELP, console, fail, load_robot,
 from armlab.cli._tables import fmt, matrix_table, print_pose_line, table
 from armlab.errors import ArmlabError
 from armlab.kinematics import singular_values
-from armlab.model.robot import pose_matrix, rpy_of
+from armlab.model.parts import pose_matrix, rpy_of
 
 __all__ = [
     "fk",
@@ -92,15 +92,21 @@ def _joint_values(
 
 def fk(
     ctx: typer.Context,
-    robot: str = typer.Argument(..., help=ROBOT_HELP),
-    q: list[float] = typer.Option(
-        None,
-        "--q",
-        help="Joint values, n numbers: m for prismatic, rad for revolute joints (see --deg).",
-    ),
-    deg: bool = typer.Option(False, "--deg", help="Revolute values of --q are in degrees."),
-    pose: str = typer.Option(None, "--pose", help="Use a named pose of the model instead of --q."),
-    as_json: bool = typer.Option(False, "--json", help=JSON_HELP),
+    robot: Annotated[str, typer.Argument(help=ROBOT_HELP)],
+    q: Annotated[
+        list[float],
+        typer.Option(
+            "--q",
+            help="Joint values, n numbers: m for prismatic, rad for revolute joints (see --deg).",
+        ),
+    ] = None,
+    deg: Annotated[
+        bool, typer.Option("--deg", help="Revolute values of --q are in degrees.")
+    ] = False,
+    pose: Annotated[
+        str, typer.Option("--pose", help="Use a named pose of the model instead of --q.")
+    ] = None,
+    as_json: Annotated[bool, typer.Option("--json", help=JSON_HELP)] = False,
 ) -> None:
     """Forward kinematics: the tool pose T_0_P (matrix, position, roll-pitch-yaw), the geometric
     Jacobian in base axes (linear rows first) and the manipulability."""

@@ -10,7 +10,7 @@ for other commands (``armlab demo``).
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import Annotated, Any
 
 import numpy as np
 import typer
@@ -177,8 +177,10 @@ def print_info(r: armlab.Robot) -> None:
 
 
 def info(
-    robot: str = typer.Argument(..., help=ROBOT_HELP),
-    as_json: bool = typer.Option(False, "--json", help="Print JSON (SI units) instead of tables."),
+    robot: Annotated[str, typer.Argument(help=ROBOT_HELP)],
+    as_json: Annotated[
+        bool, typer.Option("--json", help="Print JSON (SI units) instead of tables.")
+    ] = False,
 ) -> None:
     """Show a robot: its DH table, joints and limits, and each link's mass properties."""
     r = load_robot(robot)

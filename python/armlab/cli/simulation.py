@@ -340,9 +340,9 @@ def _phases_table(r: armlab.Robot, run: Any, payload: float) -> Table:
 
 
 def scenario(
-    name: str = typer.Argument(..., help="The scenario: pick-and-place."),
-    robot: str = typer.Argument("prrr", help=ROBOT_HELP),
-    payload: float = typer.Option(2.0, "--payload", help="Payload mass, kg."),
+    name: Annotated[str, typer.Argument(help="The scenario: pick-and-place.")],
+    robot: Annotated[str, typer.Argument(help=ROBOT_HELP)] = "prrr",
+    payload: Annotated[float, typer.Option("--payload", help="Payload mass, kg.")] = 2.0,
     plot_: _Plot = False,
     out: _Out = Path("out"),
 ) -> None:
