@@ -108,6 +108,7 @@ class _Group:
         self.rows: dict[int, dict[str, Any]] = {}
 
     def fail(self, index: int, e: BaseException, status: str | None = None) -> None:
+        """Records point ``index`` as failed with ``e`` (its status from ``e`` unless given)."""
         self.rows[index] = failed_row(index, status or _status(e), failure_reason(e), self.columns)
 
     def run(self) -> list[dict[str, Any]]:
@@ -141,8 +142,8 @@ class _Group:
     ) -> None:
         """One batch of runs, one per controller, and their rows."""
         opts = _simulation_options(self.task, params0)
-        reference = build_reference(self.setup)
         try:
+            reference = build_reference(self.setup)
             results = simulate_batch(
                 robot, list(controllers.values()), reference, q0=self.setup["q0"], **opts
             )
