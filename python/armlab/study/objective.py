@@ -116,6 +116,7 @@ class Objective:
         return f"{body} ({self.aggregate} over the joints that move)"
 
     def to_dict(self) -> dict[str, Any]:
+        """The objective as a JSON-ready dict (what every chunk of a study receives)."""
         return {
             "weights": [list(p) for p in self.weights],
             "aggregate": self.aggregate,
@@ -124,6 +125,7 @@ class Objective:
 
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> Objective:
+        """The objective of :meth:`to_dict`'s dict."""
         return cls(tuple((str(t), float(w)) for t, w in d["weights"]), d["aggregate"], d["failure"])
 
     def terms(self, per_joint: Mapping[str, np.ndarray], active: np.ndarray) -> dict[str, float]:
