@@ -73,9 +73,9 @@ def inertial_chains(draw, max_joints=7, min_joints=1):
         masses.append(draw(st.floats(0.1, 10.0)))
         coms.append([draw(st.floats(-0.5, 0.5)) for _ in range(3)])
         a, b, c = (draw(st.floats(1e-3, 0.3)) for _ in range(3))
-        r = armlab.model.robot.pose_matrix((0, 0, 0), [draw(ang) for _ in range(3)])[:3, :3]
+        r = armlab.model.parts.pose_matrix((0, 0, 0), [draw(ang) for _ in range(3)])[:3, :3]
         inertias.append(r @ np.diag([b + c, a + c, a + b]) @ r.T)
-    tool = armlab.model.robot.pose_matrix(
+    tool = armlab.model.parts.pose_matrix(
         [draw(f) for _ in range(3)], [draw(ang) for _ in range(3)]
     )
     gravity = [draw(st.floats(-10.0, 10.0)) for _ in range(3)]

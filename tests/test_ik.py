@@ -418,7 +418,7 @@ def test_random_prrr_family_members(l3, d4, l5, d5, offsets, q, tool_rpy):
         dict(a=l3, alpha=-math.pi / 2, d=0, theta=0, offset=offsets[2], type="revolute"),
         dict(a=0, alpha=-math.pi / 2, d=d4, theta=0, offset=offsets[3], type="revolute"),
     ]
-    tool = armlab.model.robot.pose_matrix([l5, 0.0, d5], tool_rpy)
+    tool = armlab.model.parts.pose_matrix([l5, 0.0, d5], tool_rpy)
     arm = armlab.Robot.from_dh(rows, "modified", tool=tool)
     assert arm.ik_family is not None
     q = np.array(q)
@@ -468,7 +468,7 @@ def chains(draw, max_joints=7, limited=None):
             )
         )
         limits.append([-0.5, 0.5] if jt == "prismatic" else [-2.5, 2.5])
-    tool = armlab.model.robot.pose_matrix(
+    tool = armlab.model.parts.pose_matrix(
         [draw(f) for _ in range(3)], [draw(ang) for _ in range(3)]
     )
     limited = draw(st.booleans()) if limited is None else limited
@@ -779,7 +779,7 @@ def test_cli_pose_table_and_json(prrr):
     q = [0.3, 0.5, -0.7, 0.2]
     T = prrr.fk(q)
     x, y, z = T[:3, 3]
-    roll, pitch, yaw = armlab.model.robot.rpy_of(T)
+    roll, pitch, yaw = armlab.model.parts.rpy_of(T)
     args = ["ik", "prrr", "--pose", *(str(float(v)) for v in [x, y, z, roll, pitch, yaw])]
     r = runner.invoke(app, args)
     assert r.exit_code == 0, r.output

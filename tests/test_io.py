@@ -34,7 +34,7 @@ from armlab.io import urdf as io_urdf
 from armlab.io.mjcf import to_mjcf, write_mjcf
 from armlab.io.urdf import load_urdf, to_urdf, write_urdf
 from armlab.model import design
-from armlab.model.robot import pose_matrix
+from armlab.model.parts import pose_matrix
 
 DATA = Path(__file__).parent / "data"
 SERIAL_ARM = DATA / "serial_arm.urdf"

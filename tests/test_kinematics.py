@@ -61,7 +61,7 @@ def dh_chains(draw, max_joints=7):
         )
     xyz = [draw(f) for _ in range(3)]
     rpy = [draw(ang) for _ in range(3)]
-    tool = armlab.model.robot.pose_matrix(xyz, rpy)
+    tool = armlab.model.parts.pose_matrix(xyz, rpy)
     q = np.array([draw(st.floats(-3.0, 3.0)) for _ in range(n)])
     return armlab.Robot.from_dh(rows, convention, tool=tool), q
 

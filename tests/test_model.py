@@ -76,7 +76,7 @@ def test_from_dh_round_trips_through_toml(tmp_path):
         masses=[2.0, 1.0],
         coms=[[0, 0, 0.1], [0.1, 0, 0]],
         inertias=[np.diag([0.1, 0.2, 0.25]), np.diag([0.05, 0.05, 0.01])],
-        tool=armlab.model.robot.pose_matrix([0.1, 0.2, 0.3], [0.3, -0.2, 0.1]),
+        tool=armlab.model.parts.pose_matrix([0.1, 0.2, 0.3], [0.3, -0.2, 0.1]),
         name="custom",
         poses={"home": [0.1, 0.2]},
     )
@@ -92,7 +92,7 @@ def test_prrr_design_values():
     assert r.joint_types == ("prismatic", "revolute", "revolute", "revolute")
     rows = [(row.a, row.alpha, row.d) for row in r.dh]
     assert rows == [(0, 0, 0), (0, 0, 0), (0.5, -math.pi / 2, 0), (0, -math.pi / 2, 0.5)]
-    np.testing.assert_array_equal(r.tool, armlab.model.robot.pose_matrix([0.3, 0, 0.5]))
+    np.testing.assert_array_equal(r.tool, armlab.model.parts.pose_matrix([0.3, 0, 0.5]))
     np.testing.assert_array_equal(r.gains["pd"]["kp"], [300000, 500, 2000, 1500])
     np.testing.assert_array_equal(r.gains["pd"]["kd"], [2000, 20, 1700, 50])
     assert all(link.mass > 0 for link in r.links)

@@ -81,7 +81,7 @@ def random_robot(seed: int, convention: str, n: int = 3):
             )
         )
         a, b, c = rng.uniform(0.01, 0.3, 3)
-        r = armlab.model.robot.pose_matrix((0, 0, 0), rng.uniform(-3, 3, 3))[:3, :3]
+        r = armlab.model.parts.pose_matrix((0, 0, 0), rng.uniform(-3, 3, 3))[:3, :3]
         inertias.append(r @ np.diag([b + c, a + c, a + b]) @ r.T)
     return armlab.Robot.from_dh(
         rows,
@@ -90,7 +90,7 @@ def random_robot(seed: int, convention: str, n: int = 3):
         coms=rng.uniform(-0.4, 0.4, (n, 3)),
         inertias=np.array(inertias),
         gravity_vector=rng.uniform(-10, 10, 3),
-        tool=armlab.model.robot.pose_matrix(rng.uniform(-0.3, 0.3, 3), rng.uniform(-3, 3, 3)),
+        tool=armlab.model.parts.pose_matrix(rng.uniform(-0.3, 0.3, 3), rng.uniform(-3, 3, 3)),
     )
 
 

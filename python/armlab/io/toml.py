@@ -16,20 +16,18 @@ import numpy as np
 
 from armlab.errors import ModelError, ParseError, did_you_mean
 from armlab.model import design as _design
-from armlab.model.robot import (
-    CONVENTIONS,
-    DEFAULT_GRAVITY,
+from armlab.model.parts import (
     DRIVE_DEFAULTS,
     JOINT_TYPES,
     DHRow,
     Joint,
     Link,
-    Robot,
     align_z,
     check_inertial,
     dh_row,
     pose_matrix,
 )
+from armlab.model.robot import CONVENTIONS, DEFAULT_GRAVITY, Robot
 
 if sys.version_info >= (3, 11):
     import tomllib

@@ -93,7 +93,8 @@ import numpy as np
 
 from armlab.errors import ArmlabError, ModelError, ParseError
 from armlab.model import design as _design
-from armlab.model.robot import Joint, Link, Robot, align_z, check_inertial, pose_matrix
+from armlab.model.parts import Joint, Link, align_z, check_inertial, pose_matrix
+from armlab.model.robot import Robot
 
 __all__ = ["to_urdf", "write_urdf", "load_urdf", "ChainBody", "joint_frame_chain", "link_names"]
 

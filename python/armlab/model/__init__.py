@@ -3,6 +3,7 @@ compiled core), its parts (:class:`Joint`, :class:`Link`, :class:`DHRow`), and m
 geometry (:mod:`armlab.model.design`).
 """
 
-from armlab.model.robot import DHRow, Joint, Link, Robot, pose_matrix, rpy_of
+from armlab.model.parts import DHRow, Joint, Link, pose_matrix, rpy_of
+from armlab.model.robot import Robot
 
 __all__ = ["DHRow", "Joint", "Link", "Robot", "pose_matrix", "rpy_of"]

@@ -15,9 +15,8 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable, Mapping, Sequence
-from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, NamedTuple
+from typing import Any
 
 import numpy as np
 
@@ -25,192 +24,24 @@ from armlab import _arrays
 from armlab import ik as _ik
 from armlab.errors import LimitError, ModelError, ShapeError, did_you_mean
 from armlab.ik import IkBatchResult, IkResult
+from armlab.model import convert as _convert
+from armlab.model import description as _description
 from armlab.model import design as _design
 from armlab.model.compiled import CompiledMethod, bind_compiled
+from armlab.model.parts import (
+    DRIVE_DEFAULTS,
+    DHRow,
+    Joint,
+    Link,
+    check_inertial,
+    dh_row,
+    payload_mass_properties,
+)
 
-__all__ = [
-    "DHRow",
-    "Joint",
-    "Link",
-    "Robot",
-    "align_z",
-    "check_inertial",
-    "dh_row",
-    "pose_matrix",
-    "rpy_of",
-]
+__all__ = ["CONVENTIONS", "DEFAULT_GRAVITY", "Robot"]
 
-JOINT_TYPES = ("revolute", "prismatic")
 CONVENTIONS = ("modified", "standard", "general")
 DEFAULT_GRAVITY = (0.0, 0.0, -9.81)
-
-
-# ----------------------------------------------------------------------------------------------------
-# small SE(3) helpers (numpy; used for descriptions, not in hot paths)
-
-
-def _rot_x(a: float) -> np.ndarray:
-    c, s = math.cos(a), math.sin(a)
-    return np.array([[1, 0, 0, 0], [0, c, -s, 0], [0, s, c, 0], [0, 0, 0, 1.0]])
-
-
-def _rot_z(a: float) -> np.ndarray:
-    c, s = math.cos(a), math.sin(a)
-    return np.array([[c, -s, 0, 0], [s, c, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1.0]])
-
-
-def _trans(x: float, y: float, z: float) -> np.ndarray:
-    t = np.eye(4)
-    t[:3, 3] = (x, y, z)
-    return t
-
-
-def pose_matrix(xyz: Sequence[float] = (0, 0, 0), rpy: Sequence[float] = (0, 0, 0)) -> np.ndarray:
-    """The (4, 4) transform with translation ``xyz`` (m) and rotation ``Rz(yaw) Ry(pitch) Rx(roll)``
-    from ``rpy = (roll, pitch, yaw)`` (rad), as in URDF."""
-    t = np.eye(4)
-    t[:3, :3] = _design.rpy_to_matrix(rpy)
-    t[:3, 3] = xyz
-    return t
-
-
-def rpy_of(r: np.ndarray) -> np.ndarray:
-    """Roll, pitch, yaw (rad) of a rotation ``R = Rz(yaw) Ry(pitch) Rx(roll)``, shape (3,).
-    At pitch = +-pi/2 (gimbal lock) roll is set to 0 and yaw carries the whole rotation."""
-    r = np.asarray(r, dtype=float)[:3, :3]
-    sp = -r[2, 0]
-    pitch = math.atan2(sp, math.hypot(r[0, 0], r[1, 0]))
-    if math.hypot(r[0, 0], r[1, 0]) < 1e-12:
-        roll = 0.0
-        yaw = math.atan2(-r[0, 1], r[1, 1])
-    else:
-        roll = math.atan2(r[2, 1], r[2, 2])
-        yaw = math.atan2(r[1, 0], r[0, 0])
-    return np.array([roll, pitch, yaw])
-
-
-def align_z(axis: np.ndarray) -> np.ndarray:
-    """A rotation (3, 3) that maps +z onto the unit vector ``axis`` (Rodrigues' formula)."""
-    z = np.array([0.0, 0.0, 1.0])
-    c = float(z @ axis)
-    if c > 1 - 1e-15:
-        return np.eye(3)
-    if c < -1 + 1e-15:
-        return np.diag([1.0, -1.0, -1.0])  # a half turn about x
-    v = np.cross(z, axis)
-    k = np.array([[0, -v[2], v[1]], [v[2], 0, -v[0]], [-v[1], v[0], 0]])
-    return np.eye(3) + k + k @ k / (1 + c)
-
-
-# ----------------------------------------------------------------------------------------------------
-# the description
-
-
-class DHRow(NamedTuple):
-    """One DH row. Lengths in m, angles in rad. For the modified convention ``a`` and ``alpha`` are
-    ``a_{i-1}`` and ``alpha_{i-1}``. The joint variable (``theta`` of a revolute joint, ``d`` of a
-    prismatic one) is ``q_i + offset`` and its entry here is 0."""
-
-    a: float
-    alpha: float
-    d: float
-    theta: float
-    offset: float
-    joint_type: str
-
-    def transform(self, convention: str, q: float) -> np.ndarray:
-        """The (4, 4) transform T_{i-1,i} of this row at joint value ``q``.
-
-        modified: ``RotX(alpha) TransX(a) RotZ(theta) TransZ(d)``;
-        standard: ``RotZ(theta) TransZ(d) TransX(a) RotX(alpha)``."""
-        theta, d = self.theta, self.d
-        if self.joint_type == "revolute":
-            theta = q + self.offset
-        else:
-            d = q + self.offset
-        if convention == "modified":
-            return _rot_x(self.alpha) @ _trans(self.a, 0, 0) @ _rot_z(theta) @ _trans(0, 0, d)
-        if convention == "standard":
-            return _rot_z(theta) @ _trans(0, 0, d) @ _trans(self.a, 0, 0) @ _rot_x(self.alpha)
-        raise ModelError(f"convention: expected 'modified' or 'standard', got {convention!r}")
-
-    def split(self, convention: str) -> tuple[np.ndarray, np.ndarray]:
-        """``(pre, post)`` with ``T_{i-1,i}(q) = pre @ Motion_z(q + offset) @ post`` (RotZ and TransZ
-        commute, so each row splits exactly)."""
-        fixed_z = _trans(0, 0, self.d) if self.joint_type == "revolute" else _rot_z(self.theta)
-        x_part = _rot_x(self.alpha) @ _trans(self.a, 0, 0)
-        if convention == "modified":
-            return x_part @ fixed_z, np.eye(4)
-        return np.eye(4), fixed_z @ x_part
-
-
-@dataclass(frozen=True, eq=False)
-class Joint:
-    """One joint. ``pre`` (4, 4) places the joint frame in the previous link frame, the joint moves about
-    or along its z axis by ``q + offset``, and ``post`` (4, 4) places link frame i in the joint frame.
-
-    Drive parameters (SI, per joint): friction ``viscous * qd + (coulomb + stribeck *
-    exp(-(qd / stribeck_velocity)^2)) * tanh(qd / coulomb_velocity)`` opposing motion, and a motor of
-    ``rotor_inertia`` (kg m^2 at the motor) behind ``gear_ratio``, whose reflected inertia
-    :attr:`armature` ``= gear_ratio^2 * rotor_inertia`` adds to the mass matrix diagonal."""
-
-    name: str
-    type: str
-    limits: np.ndarray  # (2,) m or rad
-    velocity_limit: float = math.inf  # m/s or rad/s
-    effort_limit: float = math.inf  # N or N m
-    dh: DHRow | None = None
-    offset: float = 0.0
-    pre: np.ndarray = field(default_factory=lambda: np.eye(4))
-    post: np.ndarray = field(default_factory=lambda: np.eye(4))
-    # general convention only: the joint placement and axis as written
-    xyz: tuple[float, float, float] | None = None
-    rpy: tuple[float, float, float] | None = None
-    axis: tuple[float, float, float] | None = None
-    viscous: float = 0.0  # N s/m or N m s/rad
-    coulomb: float = 0.0  # N or N m
-    coulomb_velocity: float = 1e-3  # m/s or rad/s
-    stribeck: float = 0.0  # N or N m, extra static friction
-    stribeck_velocity: float = 1e-2  # m/s or rad/s
-    rotor_inertia: float = 0.0  # kg m^2 at the motor
-    gear_ratio: float = 1.0  # motor speed / joint speed
-
-    @property
-    def armature(self) -> float:
-        """Reflected rotor inertia ``gear_ratio^2 * rotor_inertia`` (kg m^2, or kg if prismatic)."""
-        return self.gear_ratio**2 * self.rotor_inertia
-
-    def friction(self, qd: Any) -> Any:
-        """Friction torque (or force) at joint velocity ``qd``, with its sign (it opposes motion)."""
-        qd = np.asarray(qd, dtype=float)
-        level = self.coulomb + self.stribeck * np.exp(-((qd / self.stribeck_velocity) ** 2))
-        return self.viscous * qd + level * np.tanh(qd / self.coulomb_velocity)
-
-
-#: The drive parameters of a :class:`Joint`, with their defaults.
-DRIVE_DEFAULTS = {
-    "viscous": 0.0,
-    "coulomb": 0.0,
-    "coulomb_velocity": 1e-3,
-    "stribeck": 0.0,
-    "stribeck_velocity": 1e-2,
-    "rotor_inertia": 0.0,
-    "gear_ratio": 1.0,
-}
-
-
-@dataclass(frozen=True, eq=False)
-class Link:
-    """A moving body: mass (kg), centre of mass ``com`` (3,) m in its link frame, ``inertia`` (3, 3)
-    kg m^2 about the CoM in link axes, and its geometry ``shapes``. ``explicit`` is True when the mass
-    properties were given as numbers rather than computed from the shapes."""
-
-    name: str
-    mass: float
-    com: np.ndarray
-    inertia: np.ndarray
-    shapes: tuple[_design.Shape, ...] = ()
-    explicit: bool = True
 
 
 # ----------------------------------------------------------------------------------------------------
@@ -281,6 +112,23 @@ class Robot:
         self.units = units
         self.convention = convention
         self.path = Path(path) if path is not None else None
+        self._set_joints(joints)
+        self._set_links(links)
+        self.tool = np.eye(4) if tool is None else _arrays.matrix(tool, (4, 4), "tool").copy()
+        self.base = np.eye(4) if base is None else _arrays.matrix(base, (4, 4), "base").copy()
+        self.gravity_vector = _arrays.matrix(gravity_vector, (3,), "gravity_vector").copy()
+        for arr in (self.tool, self.base, self.gravity_vector):
+            arr.flags.writeable = False
+        self.base_shapes = tuple(base_shapes)
+        self.materials = dict(materials or {})
+        self._set_named(poses, gains, experiments)
+        self._core = self._build_core()
+        bind_compiled(self)
+
+    # ------------------------------------------------------------------ construction
+
+    def _set_joints(self, joints: Sequence[Joint]) -> None:
+        """The joints and what follows from them: names, types, limits, drives, the DH table."""
         self.joints: tuple[Joint, ...] = tuple(joints)
         self.n = len(self.joints)
         self.joint_names = tuple(j.name for j in self.joints)
@@ -288,7 +136,6 @@ class Robot:
             raise ModelError(f"joint names must be distinct, got {self.joint_names}")
         self.joint_types = tuple(j.type for j in self.joints)
         self.limits = np.array([j.limits for j in self.joints], dtype=float).reshape(self.n, 2)
-        self.limits.flags.writeable = False
         self.velocity_limits = np.array([j.velocity_limit for j in self.joints], dtype=float)
         self.effort_limits = np.array([j.effort_limit for j in self.joints], dtype=float)
         drive = {
@@ -302,7 +149,15 @@ class Robot:
         self.rotor_inertia = drive["rotor_inertia"]
         self.gear_ratio = drive["gear_ratio"]
         self.armature = self.gear_ratio**2 * self.rotor_inertia
-        self.dh = None if convention == "general" else tuple(j.dh for j in self.joints)
+        for arr in (self.limits, self.velocity_limits, self.effort_limits, self.armature):
+            arr.flags.writeable = False
+        for arr in drive.values():
+            arr.flags.writeable = False
+        self.dh = None if self.convention == "general" else tuple(j.dh for j in self.joints)
+
+    def _set_links(self, links: Sequence[Link] | None) -> None:
+        """One link per joint; without links, a kinematics-only robot (``has_inertia`` False) whose
+        core gets negligible placeholder masses."""
         self.has_inertia = links is not None and len(links) > 0
         if links is None or len(links) == 0:
             links = [
@@ -311,11 +166,14 @@ class Robot:
         if len(links) != self.n:
             raise ModelError(f"expected one link per joint ({self.n}), got {len(links)} links")
         self.links: tuple[Link, ...] = tuple(links)
-        self.tool = np.eye(4) if tool is None else _arrays.matrix(tool, (4, 4), "tool").copy()
-        self.base = np.eye(4) if base is None else _arrays.matrix(base, (4, 4), "base").copy()
-        self.gravity_vector = _arrays.matrix(gravity_vector, (3,), "gravity_vector").copy()
-        self.base_shapes = tuple(base_shapes)
-        self.materials = dict(materials or {})
+
+    def _set_named(
+        self,
+        poses: Mapping[str, Any] | None,
+        gains: Mapping[str, Mapping[str, Any]] | None,
+        experiments: Mapping[str, Mapping[str, Any]] | None,
+    ) -> None:
+        """The named poses ((n,) each), controller gains and step experiments."""
         self.experiments = {k: dict(v) for k, v in (experiments or {}).items()}
         self.poses = {k: np.array(v, dtype=float) for k, v in (poses or {}).items()}
         for k, v in self.poses.items():
@@ -324,20 +182,6 @@ class Robot:
         self.gains = {
             c: {k: np.array(v, dtype=float) for k, v in g.items()} for c, g in (gains or {}).items()
         }
-        for arr in (
-            self.tool,
-            self.base,
-            self.gravity_vector,
-            self.velocity_limits,
-            self.effort_limits,
-            self.armature,
-            *drive.values(),
-        ):
-            arr.flags.writeable = False
-        self._core = self._build_core()
-        bind_compiled(self)
-
-    # ------------------------------------------------------------------ construction
 
     def _build_core(self):
         from armlab import _core
@@ -447,34 +291,19 @@ class Robot:
     def to_dict(self) -> dict[str, Any]:
         """The description as plain data in SI keys: what the model file holds (``armlab.save``
         writes it as TOML)."""
-        return _description(self)
+        return _description.to_dict(self)
 
     def equals(self, other: Robot, tol: float = 0.0) -> bool:
         """True when both robots have the same description (:meth:`to_dict`) to within ``tol``
         (absolute)."""
-        return _same(self.to_dict(), other.to_dict(), tol)
+        return _description.same(self.to_dict(), other.to_dict(), tol)
 
     def with_payload(self, mass: float, com: Any = (0.0, 0.0, 0.0), inertia: Any = None) -> Robot:
         """The same robot carrying a rigid payload fixed to the tool: ``mass`` (kg, > 0) with its
         centre of mass ``com`` (3,) m in the tool frame P and ``inertia`` (3, 3) kg m^2 about that
         centre in tool axes (default: a point mass). The payload is merged into the last link by the
         parallel-axis theorem, so every dynamics method sees it. Returns a new robot."""
-        m = float(mass)
-        if not math.isfinite(m) or m <= 0:
-            raise ModelError(f"payload mass: expected a mass > 0 kg, got {mass}")
-        c = _arrays.matrix(com, (3,), "payload com")
-        inertia_p = (
-            np.zeros((3, 3))
-            if inertia is None
-            else _arrays.matrix(inertia, (3, 3), "payload inertia")
-        )
-        if np.abs(inertia_p - inertia_p.T).max() > 1e-12 * max(1.0, np.abs(inertia_p).max()):
-            raise ModelError("payload inertia: expected a symmetric matrix")
-        p = np.sort(np.linalg.eigvalsh(inertia_p))
-        if p[0] < -1e-12 * max(1.0, p[-1]) or p[0] + p[1] < p[2] * (1 - 1e-9) - 1e-15:
-            raise ModelError(
-                f"payload inertia: principal moments {p.tolist()} kg m^2 are not those of a rigid body"
-            )
+        payload = payload_mass_properties(mass, com, inertia)
         if not self.has_inertia:
             raise ModelError(f"{self.name}: a kinematics-only robot cannot carry a payload")
         r, t = self.tool[:3, :3], self.tool[:3, 3]
@@ -482,35 +311,16 @@ class Robot:
         total = _design.combine(
             [
                 _design.MassProperties(last.mass, last.com, last.inertia),
-                _design.MassProperties(m, r @ c + t, r @ inertia_p @ r.T),
+                _design.MassProperties(
+                    payload.mass, r @ payload.com + t, r @ payload.inertia @ r.T
+                ),
             ]
         )
-        links = list(self.links[:-1]) + [
-            Link(
-                last.name,
-                total.mass,
-                np.array(total.com),
-                np.array(total.inertia),
-                last.shapes,
-                True,
-            )
-        ]
-        kw = {
-            k: getattr(self, k)
-            for k in ("description", "source", "units", "poses", "gains", "experiments")
-        }
-        return Robot(
-            name=self.name,
-            convention=self.convention,
-            joints=self.joints,
-            links=links,
-            tool=self.tool,
-            base=self.base,
-            gravity_vector=self.gravity_vector,
-            base_shapes=self.base_shapes,
-            materials=self.materials,
-            **kw,
+        merged = Link(
+            last.name, total.mass, np.array(total.com), np.array(total.inertia), last.shapes, True
         )
+        links = [*self.links[:-1], merged]
+        return self._replaced(links=links)
 
     def to_convention(self, convention: str) -> Robot:
         """The same robot described in the other DH convention, with identical tool kinematics.
@@ -529,81 +339,21 @@ class Robot:
             raise ModelError(f"{self.name}: a general (non-DH) chain has no DH table to convert")
         if convention == self.convention:
             return self
-        rows = self.dh
-        if convention == "modified":
-            shifted = [(0.0, 0.0)] + [(r.a, r.alpha) for r in rows[:-1]]
-            x = [_rot_x(r.alpha) @ _trans(r.a, 0, 0) for r in rows]  # std frame i in mod frame i
-            tool = x[-1] @ self.tool
-            to_new = x  # pose of the old (standard) frame i in the new (modified) frame i
-        else:
-            if rows[0].a != 0.0 or rows[0].alpha != 0.0:
-                raise ModelError(
-                    f"{self.name}: no exact standard-DH form: the first modified row has "
-                    f"a_0 = {rows[0].a}, alpha_0 = {rows[0].alpha}, a fixed transform before joint 1 "
-                    "that the standard convention cannot place without moving frame 0"
-                )
-            shifted = [(r.a, r.alpha) for r in rows[1:]] + [(0.0, 0.0)]
-            x = [_rot_x(al) @ _trans(a, 0, 0) for a, al in shifted]  # std frame i in mod frame i
-            tool = self.tool
-            to_new = [np.linalg.inv(xi) for xi in x]  # pose of the old (mod) frame in the new (std)
-        new_rows = [
-            DHRow(a, al, r.d, r.theta, r.offset, r.joint_type) for (a, al), r in zip(shifted, rows)
-        ]
-        joints = []
-        for j, row in zip(self.joints, new_rows):
-            pre, post = row.split(convention)
-            joints.append(
-                Joint(
-                    j.name,
-                    j.type,
-                    j.limits.copy(),
-                    j.velocity_limit,
-                    j.effort_limit,
-                    dh=row,
-                    offset=row.offset,
-                    pre=pre,
-                    post=post,
-                    **{k: getattr(j, k) for k in DRIVE_DEFAULTS},
-                )
+        joints, links, tool = _convert.dh_parts(self, convention)
+        return self._replaced(convention=convention, joints=joints, links=links, tool=tool)
+
+    def _replaced(self, **changes: Any) -> Robot:
+        """A new robot with the same description but for ``changes`` (keywords of :class:`Robot`)."""
+        kw: dict[str, Any] = {
+            k: getattr(self, k)
+            for k in (
+                "name", "convention", "joints", "tool", "base", "gravity_vector", "description",
+                "source", "units", "poses", "gains", "base_shapes", "materials", "experiments",
             )
-        links = None
-        if self.has_inertia:
-            links = []
-            for link, t in zip(self.links, to_new):
-                r = t[:3, :3]
-                shapes = tuple(
-                    _design.Shape(
-                        s.kind, dict(s.dims), t @ s.pose, s.density, s.material, s.inertial
-                    )
-                    for s in link.shapes
-                )
-                links.append(
-                    Link(
-                        link.name,
-                        link.mass,
-                        r @ link.com + t[:3, 3],
-                        r @ link.inertia @ r.T,
-                        shapes,
-                        explicit=True,
-                    )
-                )
-        return Robot(
-            name=self.name,
-            convention=convention,
-            joints=joints,
-            links=links,
-            tool=tool,
-            base=self.base,
-            gravity_vector=self.gravity_vector,
-            description=self.description,
-            source=self.source,
-            units=self.units,
-            poses=self.poses,
-            gains=self.gains,
-            base_shapes=self.base_shapes,
-            materials=self.materials,
-            experiments=self.experiments,
-        )
+        }  # fmt: skip
+        kw["links"] = self.links if self.has_inertia else None
+        kw.update(changes)
+        return Robot(**kw)
 
     def step_experiment(self, name: str = "step") -> dict[str, Any]:
         """The model's named step experiment (``[experiment.NAME]`` in its file), resolved: ``q0`` (n,)
@@ -831,161 +581,3 @@ class Robot:
         solutions (eight for ``tilt``), filtered by the joint limits; ``tol`` (m); the result's
         ``residual`` has the axes x, y, z (m). Returns an :class:`armlab.ik.IkResult`."""
         return _ik._solve_position(self, position, theta4=theta4, theta3=theta3, tilt=tilt, tol=tol)
-
-
-# ----------------------------------------------------------------------------------------------------
-# helpers
-
-
-def dh_row(r: Any, joint_type: str | None, where: str) -> DHRow:
-    if isinstance(r, DHRow):
-        row = r
-    elif isinstance(r, Mapping):
-        jt = r.get("type", r.get("joint_type", joint_type))
-        row = DHRow(
-            float(r.get("a", 0.0)),
-            float(r.get("alpha", 0.0)),
-            float(r.get("d", 0.0)),
-            float(r.get("theta", 0.0)),
-            float(r.get("offset", 0.0)),
-            str(jt),
-        )
-    else:
-        vals = [float(v) for v in r]
-        if len(vals) not in (4, 5):
-            raise ShapeError(
-                f"{where}: expected (a, alpha, d, theta[, offset]), got {len(vals)} values"
-            )
-        offset = vals[4] if len(vals) == 5 else 0.0
-        row = DHRow(vals[0], vals[1], vals[2], vals[3], offset, str(joint_type))
-    if row.joint_type not in JOINT_TYPES:
-        raise ModelError(
-            f"{where}: joint type must be 'revolute' or 'prismatic', got {row.joint_type!r}"
-        )
-    vals = (row.a, row.alpha, row.d, row.theta, row.offset)
-    if not all(math.isfinite(v) for v in vals):
-        raise ModelError(f"{where}: DH entries must be finite, got {vals}")
-    var, val = ("theta", row.theta) if row.joint_type == "revolute" else ("d", row.d)
-    if val != 0.0:
-        raise ModelError(
-            f"{where}.{var}: {var} is the variable of this {row.joint_type} joint and must be 0 in the "
-            f"table, got {val}; put a constant into offset instead"
-        )
-    return row
-
-
-def check_inertial(mass: float, com: np.ndarray, inertia: np.ndarray, where: str) -> None:
-    """Raises ModelError unless the body is physical (mass > 0, inertia SPD, triangle inequality)."""
-    if not math.isfinite(mass) or mass <= 0:
-        raise ModelError(f"{where}.mass: expected a mass > 0 kg, got {mass}")
-    if not np.isfinite(com).all():
-        raise ModelError(f"{where}.com: expected finite numbers, got {com.tolist()}")
-    if not np.isfinite(inertia).all():
-        raise ModelError(f"{where}.inertia: expected finite numbers, got {inertia.tolist()}")
-    scale = max(float(np.abs(inertia).max()), 1e-300)
-    if np.abs(inertia - inertia.T).max() > 1e-9 * scale:
-        raise ModelError(f"{where}.inertia: expected a symmetric matrix, got {inertia.tolist()}")
-    p = np.sort(np.linalg.eigvalsh(inertia))
-    if p[0] <= 0:
-        raise ModelError(
-            f"{where}.inertia: expected positive definite, but the principal moments are "
-            f"{p.tolist()} kg m^2"
-        )
-    if p[0] + p[1] < p[2] * (1 - 1e-9):
-        raise ModelError(
-            f"{where}.inertia: principal moments {p.tolist()} kg m^2 break the triangle inequality "
-            "I1 + I2 >= I3 (no rigid body has them)"
-        )
-
-
-def _pose_dict(m: np.ndarray) -> dict[str, Any]:
-    xyz = [float(v) for v in m[:3, 3]]
-    rpy = [float(v) for v in rpy_of(m)]
-    if np.array_equal(pose_matrix(xyz, rpy), m):
-        return {"xyz": xyz, "rpy": rpy}
-    return {"matrix": [[float(v) for v in row] for row in m]}
-
-
-def _floats(a: Any) -> list:
-    return np.asarray(a, dtype=float).tolist()
-
-
-def _description(robot: Robot) -> dict[str, Any]:
-    """A TOML-ready dict of ``robot`` in SI keys."""
-    out: dict[str, Any] = {"format": 1, "name": robot.name}
-    for k in ("description", "source", "units"):
-        if getattr(robot, k):
-            out[k] = getattr(robot, k)
-    out["convention"] = robot.convention
-    out["gravity"] = _floats(robot.gravity_vector)
-    out["base"] = _pose_dict(robot.base)
-    out["tool"] = _pose_dict(robot.tool)
-    joints = []
-    for j in robot.joints:
-        d: dict[str, Any] = {"name": j.name, "type": j.type}
-        if robot.convention == "general":
-            d["xyz"] = [float(v) for v in j.xyz]
-            d["rpy"] = [float(v) for v in j.rpy]
-            d["axis"] = [float(v) for v in j.axis]
-        else:
-            d.update(a=j.dh.a, alpha=j.dh.alpha, d=j.dh.d, theta=j.dh.theta)
-        d["offset"] = float(j.offset)
-        d["limits"] = _floats(j.limits)
-        if math.isfinite(j.velocity_limit):
-            d["velocity_limit"] = float(j.velocity_limit)
-        if math.isfinite(j.effort_limit):
-            d["effort_limit"] = float(j.effort_limit)
-        for key, default in DRIVE_DEFAULTS.items():
-            if getattr(j, key) != default:
-                d[key] = float(getattr(j, key))
-        joints.append(d)
-    out["joint"] = joints
-    if robot.has_inertia:
-        links = []
-        for link in robot.links:
-            d = {"name": link.name}
-            if link.explicit:
-                d["mass"] = float(link.mass)
-                d["com"] = _floats(link.com)
-                d["inertia"] = _floats(link.inertia)
-            if link.shapes:
-                d["shape"] = [s.to_spec() for s in link.shapes]
-            links.append(d)
-        out["link"] = links
-    if robot.base_shapes:
-        out["base_shape"] = [s.to_spec() for s in robot.base_shapes]
-    if robot.poses:
-        out["poses"] = {k: _floats(v) for k, v in robot.poses.items()}
-    if robot.gains:
-        out["controller"] = {
-            c: {k: _floats(v) for k, v in g.items()} for c, g in robot.gains.items()
-        }
-    if robot.materials:
-        out["materials"] = {k: float(v) for k, v in robot.materials.items()}
-    if robot.experiments:
-        out["experiment"] = {
-            k: {
-                "start": e["start"] if isinstance(e["start"], str) else _floats(e["start"]),
-                "step": _floats(e["step"]),
-                "t_step": float(e["t_step"]),
-                "duration": float(e["duration"]),
-                "dt": float(e["dt"]),
-            }
-            for k, e in robot.experiments.items()
-        }
-    return out
-
-
-def _same(a: Any, b: Any, tol: float) -> bool:
-    """True when two descriptions of :func:`to_dict` agree: the same keys and strings, numbers within
-    ``tol`` (absolute)."""
-    if isinstance(a, Mapping) and isinstance(b, Mapping):
-        return a.keys() == b.keys() and all(_same(a[k], b[k], tol) for k in a)
-    if isinstance(a, (list, tuple)) and isinstance(b, (list, tuple)):
-        return len(a) == len(b) and all(_same(x, y, tol) for x, y in zip(a, b))
-    if isinstance(a, float) or isinstance(b, float):
-        try:
-            return abs(float(a) - float(b)) <= tol or float(a) == float(b)
-        except (TypeError, ValueError):
-            return False
-    return a == b

@@ -1,0 +1,293 @@
+"""The parts of a robot description: DH rows (:class:`DHRow`), joints with their drives
+(:class:`Joint`), links with their mass properties (:class:`Link`), the checks that build them, and
+small SE(3) helpers (numpy; for descriptions, not hot paths).
+
+>>> from armlab.model.parts import DHRow
+>>> DHRow(0.5, 0.0, 0.0, 0.0, 0.0, "revolute").transform("standard", 0.0)[:3, 3].tolist()
+[0.5, 0.0, 0.0]
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any, NamedTuple
+
+import numpy as np
+
+from armlab import _arrays
+from armlab.errors import ModelError, ShapeError
+from armlab.model import design as _design
+
+__all__ = [
+    "DRIVE_DEFAULTS",
+    "JOINT_TYPES",
+    "DHRow",
+    "Joint",
+    "Link",
+    "align_z",
+    "check_inertial",
+    "dh_row",
+    "payload_mass_properties",
+    "pose_matrix",
+    "rpy_of",
+]
+
+JOINT_TYPES = ("revolute", "prismatic")
+
+
+# ----------------------------------------------------------------------------------------------------
+# small SE(3) helpers (numpy; used for descriptions, not in hot paths)
+
+
+def _rot_x(a: float) -> np.ndarray:
+    c, s = math.cos(a), math.sin(a)
+    return np.array([[1, 0, 0, 0], [0, c, -s, 0], [0, s, c, 0], [0, 0, 0, 1.0]])
+
+
+def _rot_z(a: float) -> np.ndarray:
+    c, s = math.cos(a), math.sin(a)
+    return np.array([[c, -s, 0, 0], [s, c, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1.0]])
+
+
+def _trans(x: float, y: float, z: float) -> np.ndarray:
+    t = np.eye(4)
+    t[:3, 3] = (x, y, z)
+    return t
+
+
+def pose_matrix(xyz: Sequence[float] = (0, 0, 0), rpy: Sequence[float] = (0, 0, 0)) -> np.ndarray:
+    """The (4, 4) transform with translation ``xyz`` (m) and rotation ``Rz(yaw) Ry(pitch) Rx(roll)``
+    from ``rpy = (roll, pitch, yaw)`` (rad), as in URDF."""
+    t = np.eye(4)
+    t[:3, :3] = _design.rpy_to_matrix(rpy)
+    t[:3, 3] = xyz
+    return t
+
+
+def rpy_of(r: np.ndarray) -> np.ndarray:
+    """Roll, pitch, yaw (rad) of a rotation ``R = Rz(yaw) Ry(pitch) Rx(roll)``, shape (3,).
+    At pitch = +-pi/2 (gimbal lock) roll is set to 0 and yaw carries the whole rotation."""
+    r = np.asarray(r, dtype=float)[:3, :3]
+    sp = -r[2, 0]
+    pitch = math.atan2(sp, math.hypot(r[0, 0], r[1, 0]))
+    if math.hypot(r[0, 0], r[1, 0]) < 1e-12:
+        roll = 0.0
+        yaw = math.atan2(-r[0, 1], r[1, 1])
+    else:
+        roll = math.atan2(r[2, 1], r[2, 2])
+        yaw = math.atan2(r[1, 0], r[0, 0])
+    return np.array([roll, pitch, yaw])
+
+
+def align_z(axis: np.ndarray) -> np.ndarray:
+    """A rotation (3, 3) that maps +z onto the unit vector ``axis`` (Rodrigues' formula)."""
+    z = np.array([0.0, 0.0, 1.0])
+    c = float(z @ axis)
+    if c > 1 - 1e-15:
+        return np.eye(3)
+    if c < -1 + 1e-15:
+        return np.diag([1.0, -1.0, -1.0])  # a half turn about x
+    v = np.cross(z, axis)
+    k = np.array([[0, -v[2], v[1]], [v[2], 0, -v[0]], [-v[1], v[0], 0]])
+    return np.eye(3) + k + k @ k / (1 + c)
+
+
+# ----------------------------------------------------------------------------------------------------
+# the description
+
+
+class DHRow(NamedTuple):
+    """One DH row. Lengths in m, angles in rad. For the modified convention ``a`` and ``alpha`` are
+    ``a_{i-1}`` and ``alpha_{i-1}``. The joint variable (``theta`` of a revolute joint, ``d`` of a
+    prismatic one) is ``q_i + offset`` and its entry here is 0."""
+
+    a: float
+    alpha: float
+    d: float
+    theta: float
+    offset: float
+    joint_type: str
+
+    def transform(self, convention: str, q: float) -> np.ndarray:
+        """The (4, 4) transform T_{i-1,i} of this row at joint value ``q``.
+
+        modified: ``RotX(alpha) TransX(a) RotZ(theta) TransZ(d)``;
+        standard: ``RotZ(theta) TransZ(d) TransX(a) RotX(alpha)``."""
+        theta, d = self.theta, self.d
+        if self.joint_type == "revolute":
+            theta = q + self.offset
+        else:
+            d = q + self.offset
+        if convention == "modified":
+            return _rot_x(self.alpha) @ _trans(self.a, 0, 0) @ _rot_z(theta) @ _trans(0, 0, d)
+        if convention == "standard":
+            return _rot_z(theta) @ _trans(0, 0, d) @ _trans(self.a, 0, 0) @ _rot_x(self.alpha)
+        raise ModelError(f"convention: expected 'modified' or 'standard', got {convention!r}")
+
+    def split(self, convention: str) -> tuple[np.ndarray, np.ndarray]:
+        """``(pre, post)`` with ``T_{i-1,i}(q) = pre @ Motion_z(q + offset) @ post`` (RotZ and TransZ
+        commute, so each row splits exactly)."""
+        fixed_z = _trans(0, 0, self.d) if self.joint_type == "revolute" else _rot_z(self.theta)
+        x_part = _rot_x(self.alpha) @ _trans(self.a, 0, 0)
+        if convention == "modified":
+            return x_part @ fixed_z, np.eye(4)
+        return np.eye(4), fixed_z @ x_part
+
+
+@dataclass(frozen=True, eq=False)
+class Joint:
+    """One joint. ``pre`` (4, 4) places the joint frame in the previous link frame, the joint moves about
+    or along its z axis by ``q + offset``, and ``post`` (4, 4) places link frame i in the joint frame.
+
+    Drive parameters (SI, per joint): friction ``viscous * qd + (coulomb + stribeck *
+    exp(-(qd / stribeck_velocity)^2)) * tanh(qd / coulomb_velocity)`` opposing motion, and a motor of
+    ``rotor_inertia`` (kg m^2 at the motor) behind ``gear_ratio``, whose reflected inertia
+    :attr:`armature` ``= gear_ratio^2 * rotor_inertia`` adds to the mass matrix diagonal."""
+
+    name: str
+    type: str
+    limits: np.ndarray  # (2,) m or rad
+    velocity_limit: float = math.inf  # m/s or rad/s
+    effort_limit: float = math.inf  # N or N m
+    dh: DHRow | None = None
+    offset: float = 0.0
+    pre: np.ndarray = field(default_factory=lambda: np.eye(4))
+    post: np.ndarray = field(default_factory=lambda: np.eye(4))
+    # general convention only: the joint placement and axis as written
+    xyz: tuple[float, float, float] | None = None
+    rpy: tuple[float, float, float] | None = None
+    axis: tuple[float, float, float] | None = None
+    viscous: float = 0.0  # N s/m or N m s/rad
+    coulomb: float = 0.0  # N or N m
+    coulomb_velocity: float = 1e-3  # m/s or rad/s
+    stribeck: float = 0.0  # N or N m, extra static friction
+    stribeck_velocity: float = 1e-2  # m/s or rad/s
+    rotor_inertia: float = 0.0  # kg m^2 at the motor
+    gear_ratio: float = 1.0  # motor speed / joint speed
+
+    @property
+    def armature(self) -> float:
+        """Reflected rotor inertia ``gear_ratio^2 * rotor_inertia`` (kg m^2, or kg if prismatic)."""
+        return self.gear_ratio**2 * self.rotor_inertia
+
+    def friction(self, qd: Any) -> Any:
+        """Friction torque (or force) at joint velocity ``qd``, with its sign (it opposes motion)."""
+        qd = np.asarray(qd, dtype=float)
+        level = self.coulomb + self.stribeck * np.exp(-((qd / self.stribeck_velocity) ** 2))
+        return self.viscous * qd + level * np.tanh(qd / self.coulomb_velocity)
+
+
+#: The drive parameters of a :class:`Joint`, with their defaults.
+DRIVE_DEFAULTS = {
+    "viscous": 0.0,
+    "coulomb": 0.0,
+    "coulomb_velocity": 1e-3,
+    "stribeck": 0.0,
+    "stribeck_velocity": 1e-2,
+    "rotor_inertia": 0.0,
+    "gear_ratio": 1.0,
+}
+
+
+@dataclass(frozen=True, eq=False)
+class Link:
+    """A moving body: mass (kg), centre of mass ``com`` (3,) m in its link frame, ``inertia`` (3, 3)
+    kg m^2 about the CoM in link axes, and its geometry ``shapes``. ``explicit`` is True when the mass
+    properties were given as numbers rather than computed from the shapes."""
+
+    name: str
+    mass: float
+    com: np.ndarray
+    inertia: np.ndarray
+    shapes: tuple[_design.Shape, ...] = ()
+    explicit: bool = True
+
+
+# ----------------------------------------------------------------------------------------------------
+# checks
+
+
+def dh_row(r: Any, joint_type: str | None, where: str) -> DHRow:
+    """A checked :class:`DHRow` from a DHRow, a dict (keys ``a, alpha, d, theta, offset, type``) or a
+    sequence ``(a, alpha, d, theta[, offset])`` with ``joint_type``; ``where`` names it in errors."""
+    if isinstance(r, DHRow):
+        row = r
+    elif isinstance(r, Mapping):
+        jt = r.get("type", r.get("joint_type", joint_type))
+        row = DHRow(
+            float(r.get("a", 0.0)),
+            float(r.get("alpha", 0.0)),
+            float(r.get("d", 0.0)),
+            float(r.get("theta", 0.0)),
+            float(r.get("offset", 0.0)),
+            str(jt),
+        )
+    else:
+        vals = [float(v) for v in r]
+        if len(vals) not in (4, 5):
+            raise ShapeError(
+                f"{where}: expected (a, alpha, d, theta[, offset]), got {len(vals)} values"
+            )
+        offset = vals[4] if len(vals) == 5 else 0.0
+        row = DHRow(vals[0], vals[1], vals[2], vals[3], offset, str(joint_type))
+    if row.joint_type not in JOINT_TYPES:
+        raise ModelError(
+            f"{where}: joint type must be 'revolute' or 'prismatic', got {row.joint_type!r}"
+        )
+    vals = (row.a, row.alpha, row.d, row.theta, row.offset)
+    if not all(math.isfinite(v) for v in vals):
+        raise ModelError(f"{where}: DH entries must be finite, got {vals}")
+    var, val = ("theta", row.theta) if row.joint_type == "revolute" else ("d", row.d)
+    if val != 0.0:
+        raise ModelError(
+            f"{where}.{var}: {var} is the variable of this {row.joint_type} joint and must be 0 in the "
+            f"table, got {val}; put a constant into offset instead"
+        )
+    return row
+
+
+def check_inertial(mass: float, com: np.ndarray, inertia: np.ndarray, where: str) -> None:
+    """Raises ModelError unless the body is physical (mass > 0, inertia SPD, triangle inequality)."""
+    if not math.isfinite(mass) or mass <= 0:
+        raise ModelError(f"{where}.mass: expected a mass > 0 kg, got {mass}")
+    if not np.isfinite(com).all():
+        raise ModelError(f"{where}.com: expected finite numbers, got {com.tolist()}")
+    if not np.isfinite(inertia).all():
+        raise ModelError(f"{where}.inertia: expected finite numbers, got {inertia.tolist()}")
+    scale = max(float(np.abs(inertia).max()), 1e-300)
+    if np.abs(inertia - inertia.T).max() > 1e-9 * scale:
+        raise ModelError(f"{where}.inertia: expected a symmetric matrix, got {inertia.tolist()}")
+    p = np.sort(np.linalg.eigvalsh(inertia))
+    if p[0] <= 0:
+        raise ModelError(
+            f"{where}.inertia: expected positive definite, but the principal moments are "
+            f"{p.tolist()} kg m^2"
+        )
+    if p[0] + p[1] < p[2] * (1 - 1e-9):
+        raise ModelError(
+            f"{where}.inertia: principal moments {p.tolist()} kg m^2 break the triangle inequality "
+            "I1 + I2 >= I3 (no rigid body has them)"
+        )
+
+
+def payload_mass_properties(mass: float, com: Any, inertia: Any) -> _design.MassProperties:
+    """A rigid payload's mass properties, checked: ``mass`` (kg, > 0), ``com`` (3,) m and
+    ``inertia`` (3, 3) kg m^2 about the CoM (None: a point mass), positive semi-definite and meeting
+    the triangle inequality. Raises :class:`ModelError` naming the value that is not physical."""
+    m = float(mass)
+    if not math.isfinite(m) or m <= 0:
+        raise ModelError(f"payload mass: expected a mass > 0 kg, got {mass}")
+    c = _arrays.matrix(com, (3,), "payload com")
+    inertia_p = (
+        np.zeros((3, 3)) if inertia is None else _arrays.matrix(inertia, (3, 3), "payload inertia")
+    )
+    if np.abs(inertia_p - inertia_p.T).max() > 1e-12 * max(1.0, np.abs(inertia_p).max()):
+        raise ModelError("payload inertia: expected a symmetric matrix")
+    p = np.sort(np.linalg.eigvalsh(inertia_p))
+    if p[0] < -1e-12 * max(1.0, p[-1]) or p[0] + p[1] < p[2] * (1 - 1e-9) - 1e-15:
+        raise ModelError(
+            f"payload inertia: principal moments {p.tolist()} kg m^2 are not those of a rigid body"
+        )
+    return _design.MassProperties(m, c, inertia_p)
