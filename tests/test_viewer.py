@@ -8,7 +8,10 @@ triangles are, at the old or at the new configuration, and nowhere else outside 
 and that a target change updates the IK readout in the page. The projection uses the browser's own
 camera as the viewer reports it (OpenCV convention, vertical field of view).
 
-The viewer binds 127.0.0.1 on a free port in every test, and every wait is bounded.
+The viewer binds 127.0.0.1 on a free port in every test. No test waits for a fixed time or assumes how
+fast anything runs: every wait polls for its condition (the page connected, the arm drawn, the readout
+shown, a process's output) and gives up only after a generous bound (``PATIENCE``), as software WebGL
+on a loaded machine can take most of a minute to draw its first frame.
 """
 
 from __future__ import annotations
@@ -37,6 +40,7 @@ CHROMIUM_ARGS = [
     "--disable-sync",
 ]
 VIEWPORT = {"width": 1280, "height": 800}
+PATIENCE = 180.0  # s: the bound of every wait for a condition, generous for a loaded machine
 Q_MOVED = np.array([0.55, math.radians(60.0), math.radians(-50.0), 0.3])
 
 
@@ -67,7 +71,7 @@ def prrr_view(viewer_mod):
         v.close()
 
 
-def _wait(cond, timeout: float = 10.0, what: str = "condition") -> None:
+def _wait(cond, timeout: float = PATIENCE, what: str = "condition") -> None:
     end = time.monotonic() + timeout
     while time.monotonic() < end:
         if cond():
@@ -134,7 +138,7 @@ def test_sliders_are_a_teach_pendant(prrr_view):
     assert v.q[2] == pytest.approx(math.radians(-40.0))
     v.sliders[0].value = 0.5
     assert v.q[0] == pytest.approx(0.5)
-    node = v._bodies[3]  # link 3's frame follows forward kinematics
+    node = v.scene.bodies[3]  # link 3's frame follows forward kinematics
     np.testing.assert_allclose(node.position, robot.fk_all(v.q)[3, :3, 3], atol=1e-12)
     # set_q moves the sliders (display units)
     v.set_q(Q_MOVED)
@@ -153,7 +157,7 @@ def test_ik_target_reachable_and_unreachable(prrr_view):
     assert res.success
     np.testing.assert_allclose(robot.fk(v.q)[:3, 3], robot.fk(goal)[:3, 3], atol=1e-9)
     assert "IK reachable" in v.ik_text
-    assert tuple(v._marker.color) == v_colour("ok")
+    assert tuple(v.scene.marker.color) == v_colour("ok")
     # unreachable: the arm stays, the marker turns red, the readout gives the residual
     before = v.q
     far = robot.fk(goal)
@@ -163,14 +167,14 @@ def test_ik_target_reachable_and_unreachable(prrr_view):
     np.testing.assert_allclose(v.q, before)
     assert "IK unreachable" in v.ik_text
     assert f"{1e3 * res.residual[0]:+.3f} mm" in v.ik_text
-    assert tuple(v._marker.color) == v_colour("bad")
-    assert v._miss.visible
+    assert tuple(v.scene.marker.color) == v_colour("bad")
+    assert v.scene.miss.visible
     # the full-pose task uses robot.ik
     v.set_task("pose")
     res = v.set_target(robot.fk(goal))
     assert res.success and res.axes == ("x", "y", "z", "rx", "ry", "rz")
     np.testing.assert_allclose(robot.fk(v.q), robot.fk(goal), atol=1e-9)
-    assert not v._miss.visible
+    assert not v.scene.miss.visible
     # "target to tool" puts the target on the tool and solves it
     res = v.set_target(None)
     assert res.success
@@ -178,9 +182,9 @@ def test_ik_target_reachable_and_unreachable(prrr_view):
 
 
 def v_colour(which: str) -> tuple[int, int, int]:
-    from armlab import viewer
+    from armlab.viewer import scene
 
-    return viewer._OK_RGB if which == "ok" else viewer._BAD_RGB
+    return scene.OK_RGB if which == "ok" else scene.BAD_RGB
 
 
 def test_ik_target_dragged_is_solved_in_the_background(prrr_view):
@@ -199,7 +203,7 @@ def test_numeric_ik_for_arms_without_a_closed_form(viewer_mod):
         res = v.set_target(robot.fk(goal))  # 6 joints: the full pose by default
         assert res.success and "numeric" in res.method
         np.testing.assert_allclose(robot.fk(v.q), robot.fk(goal), atol=1e-7)
-        assert v._stick_bodies  # no shapes: sticks
+        assert v.scene.stick_bodies  # no shapes: sticks
     assert v.closed
 
 
@@ -219,12 +223,12 @@ def test_trajectory_playback(prrr_view):
     v.set_time(0.25)
     k = int(np.argmin(np.abs(traj.t - 0.25)))
     np.testing.assert_allclose(v.q, traj.q[k], atol=1e-9)
-    assert v._time_slider.value == pytest.approx(0.25)
+    assert v.controls.time_slider.value == pytest.approx(0.25)
     v.set_time(0.0)
-    v._loop.value = False
+    v.controls.loop.value = False
     v.play()
     assert v.playing
-    _wait(lambda: not v.playing, timeout=5.0, what="the playback to end")
+    _wait(lambda: not v.playing, what="the playback to end")
     np.testing.assert_allclose(v.q, traj.q[-1], atol=1e-9)
     # any (t, q) pair of the right shapes plays; bad ones are refused
     v.load_trajectory(type("T", (), {"t": t, "q": q})())
@@ -236,13 +240,13 @@ def test_trajectory_playback(prrr_view):
 
 def test_frames_shown_and_hidden(prrr_view):
     v = prrr_view
-    assert not any(f.visible for f in v._frames) and v._tool_frame.visible
+    assert not any(f.visible for f in v.scene.frames) and v.scene.tool_frame.visible
     v.show_frames(dh=True, tool=False)
-    assert all(f.visible for f in v._frames) and not v._tool_frame.visible
+    assert all(f.visible for f in v.scene.frames) and not v.scene.tool_frame.visible
     # frames 1 and 2 of the PRRR arm share their origin, so they share a label
-    assert [lab.text for lab in v._labels] == ["0", "1, 2", "3", "4"]
+    assert [lab.text for lab in v.scene.labels] == ["0", "1, 2", "3", "4"]
     v.show_frames(dh=False, tool=True)
-    assert not any(f.visible for f in v._frames) and v._tool_frame.visible
+    assert not any(f.visible for f in v.scene.frames) and v.scene.tool_frame.visible
 
 
 def test_non_loopback_host_warns(viewer_mod, monkeypatch):
@@ -256,7 +260,9 @@ def test_non_loopback_host_warns(viewer_mod, monkeypatch):
         made.append(kw)
         raise Stop
 
-    monkeypatch.setattr(viewer_mod, "Viewer", fake_viewer)
+    from armlab.viewer import app
+
+    monkeypatch.setattr(app, "Viewer", fake_viewer)
     with pytest.warns(UserWarning, match="not a loopback address"), pytest.raises(Stop):
         viewer_mod.view("prrr", host="0.0.0.0", port=0, block=False)
     assert made[0]["host"] == "0.0.0.0"
@@ -325,21 +331,21 @@ def test_cli_view_serves_until_interrupted(tmp_path):
     )
     try:
         url = None
-        end = time.monotonic() + 30.0
+        end = time.monotonic() + PATIENCE
         while url is None and time.monotonic() < end and proc.poll() is None:
             line = proc.stderr.readline()
             if "http://" in line:
                 url = line[line.index("http://") :].split()[0]
         assert url is not None, f"no address printed (exit code {proc.poll()})"
         assert url.startswith("http://127.0.0.1:")
-        with urllib.request.urlopen(url, timeout=10) as r:
+        with urllib.request.urlopen(url, timeout=PATIENCE) as r:
             assert r.status == 200 and b"<html" in r.read(2000).lower()
         proc.send_signal(signal.SIGINT)
-        assert proc.wait(timeout=15) == 0
+        assert proc.wait(timeout=PATIENCE) == 0
     finally:
         if proc.poll() is None:
             proc.kill()
-            proc.wait(timeout=10)
+            proc.wait(timeout=PATIENCE)
 
 
 # ----------------------------------------------------------------------------------------------------
@@ -373,17 +379,28 @@ def _image(png: bytes) -> np.ndarray:
     return np.asarray(Image.open(io.BytesIO(png)).convert("RGB")).astype(np.int16)
 
 
-def _settle(page, timeout: float = 10.0) -> np.ndarray:
-    """A screenshot once two in a row are equal (the render has settled), at most ``timeout`` s."""
+def _screenshot_when(page, accept, timeout: float = PATIENCE) -> np.ndarray:
+    """The first screenshot that ``accept(image)`` takes and that equals the one before it (the
+    render has settled), screenshots polled; or the last one taken when ``timeout`` s pass first
+    (the assertions on it then say what is missing)."""
     end = time.monotonic() + timeout
-    prev = _image(page.screenshot())
+    prev, img = None, _image(page.screenshot())
     while time.monotonic() < end:
+        if prev is not None and np.array_equal(img, prev) and accept(img):
+            break
         time.sleep(0.3)
-        img = _image(page.screenshot())
-        if np.array_equal(img, prev):
-            return img
-        prev = img
-    return prev
+        prev, img = img, _image(page.screenshot())
+    return img
+
+
+def _coloured(img: np.ndarray) -> np.ndarray:
+    """The saturated pixels (the links' colours), not the grey background, floor or panel."""
+    return (img.max(axis=2) - img.min(axis=2)) > 60
+
+
+def _drawn(img: np.ndarray, mask: np.ndarray) -> bool:
+    """Whether the arm is drawn over most of the pixels its projection ``mask`` covers."""
+    return (_coloured(img) & mask).sum() > 0.5 * mask.sum()
 
 
 def _arm_mask(robot, q, camera, shape) -> np.ndarray:
@@ -391,11 +408,12 @@ def _arm_mask(robot, q, camera, shape) -> np.ndarray:
     browser's camera: OpenCV convention (x right, y down, z forward), vertical field of view."""
     from PIL import Image, ImageDraw
 
-    from armlab import viewer, viz
+    from armlab import viz
+    from armlab.viewer.scene import pose_matrix
     from armlab.viz.mesh import robot_scale
 
     h, w = shape
-    cam = viewer._matrix(camera.wxyz, camera.position)
+    cam = pose_matrix(camera.wxyz, camera.position)
     f = 0.5 * h / math.tan(camera.fov / 2.0)
     mesh = viz.robot_mesh(robot, q, world=True, segments=24)
     tris = mesh.triangles[mesh.link >= 1].reshape(-1, 3)
@@ -417,16 +435,16 @@ def _arm_mask(robot, q, camera, shape) -> np.ndarray:
 
 def _project(camera, point, shape) -> np.ndarray:
     """Pixel (x, y) of a world point in the browser's camera."""
-    from armlab import viewer
+    from armlab.viewer.scene import pose_matrix
 
     h, w = shape
-    cam = viewer._matrix(camera.wxyz, camera.position)
+    cam = pose_matrix(camera.wxyz, camera.position)
     pc = (np.asarray(point) - cam[:3, 3]) @ cam[:3, :3]
     f = 0.5 * h / math.tan(camera.fov / 2.0)
     return np.array([w / 2 + f * pc[0] / pc[2], h / 2 + f * pc[1] / pc[2]])
 
 
-def _wait_readout(page, v, timeout: float = 10.0) -> None:
+def _wait_readout(page, v, timeout: float = PATIENCE) -> None:
     """Waits until the page's IK readout shows the viewer's last result (verdict and residual)."""
     res = v.ik_result
     want = "ok" if res.success else "unreachable"
@@ -476,6 +494,12 @@ _NOTICE_JS = """() => {
 }"""
 
 
+def _changed(img_a: np.ndarray, img_b: np.ndarray, outside: np.ndarray) -> np.ndarray:
+    """The pixels (outside the panel and notices) that differ between two screenshots."""
+    return (np.abs(img_b - img_a).max(axis=2) > 40) & outside
+
+
+@pytest.mark.browser
 def test_page_in_headless_chromium(viewer_mod, tmp_path):
 
     sync_playwright, exe = _playwright()
@@ -485,7 +509,8 @@ def test_page_in_headless_chromium(viewer_mod, tmp_path):
     shots = Path(os.environ.get("ARMLAB_VIEWER_SHOTS", tmp_path / "shots"))
     shots.mkdir(parents=True, exist_ok=True)
     try:
-        v._show_floor.value = False  # no floor, so no shadows: only the arm's own pixels move
+        # no floor, so no shadows: only the arm's own pixels move
+        v.controls.show_floor.value = False
         with sync_playwright() as p:
             ctx = p.chromium.launch_persistent_context(
                 str(tmp_path / "profile"),  # a fresh profile
@@ -493,11 +518,11 @@ def test_page_in_headless_chromium(viewer_mod, tmp_path):
                 headless=True,
                 args=CHROMIUM_ARGS,
                 viewport=VIEWPORT,
-                timeout=30_000,
+                timeout=PATIENCE * 1e3,
             )
             try:
                 page = ctx.new_page()
-                page.set_default_timeout(20_000)
+                page.set_default_timeout(PATIENCE * 1e3)
                 page.on(
                     "console",
                     lambda m: (
@@ -510,21 +535,30 @@ def test_page_in_headless_chromium(viewer_mod, tmp_path):
                 page.goto(v.url, wait_until="load")
                 page.get_by_text("theta2 (deg)").first.wait_for()
                 page.locator("[data-ik-verdict]").first.wait_for()
-                assert v.wait_for_client(10.0), "the page did not connect to the viewer"
+                assert v.wait_for_client(PATIENCE), "the page did not connect to the viewer"
 
-                # the page loaded and rendered the arm
-                img_a = _settle(page)
+                def camera():
+                    return next(iter(v.server.get_clients().values())).camera
+
+                def arm_drawn(img: np.ndarray) -> bool:  # as the browser's camera projects it
+                    cam = camera()
+                    if (cam.image_width, cam.image_height) != (img.shape[1], img.shape[0]):
+                        return False
+                    return _drawn(img, _arm_mask(robot, q_a, cam, img.shape[:2]))
+
+                # the page loaded and rendered the arm (software WebGL's first frame fades in,
+                # slowly on a loaded machine: wait until the arm is drawn and the render settled)
+                q_a = v.q
+                img_a = _screenshot_when(page, arm_drawn)
                 h, w = img_a.shape[:2]
-                camera = next(iter(v.server.get_clients().values())).camera
+                camera = camera()
                 assert (camera.image_width, camera.image_height) == (w, h)
                 outside = ~(
                     _rect_mask((h, w), page.evaluate(_PANEL_JS))
                     | _rect_mask((h, w), page.evaluate(_NOTICE_JS))
                 )
-                q_a = v.q
                 mask_a = _arm_mask(robot, q_a, camera, (h, w))
-                coloured = (img_a.max(axis=2) - img_a.min(axis=2)) > 60
-                assert (coloured & mask_a).sum() > 0.5 * mask_a.sum(), "the arm is not drawn"
+                assert _drawn(img_a, mask_a), "the arm is not drawn"
 
                 # move two sliders: d1 through its GUI handle in Python, theta2 with the keyboard
                 # in the page (End: its upper limit), then the others by set_q
@@ -535,14 +569,22 @@ def test_page_in_headless_chromium(viewer_mod, tmp_path):
                 _wait(lambda: abs(v.q[1] - robot.limits[1, 1]) < 1e-3, what="theta2 from the page")
                 assert v.q[0] == pytest.approx(0.55)
                 q_b = v.q
-                img_b = _settle(page)
+                mask_b = _arm_mask(robot, q_b, camera, (h, w))
+
+                def arm_moved(img: np.ndarray) -> bool:  # gone from its old place, at its new one
+                    diff = _changed(img_a, img, outside)
+                    return bool(
+                        (diff & mask_a & ~mask_b).sum() > 500
+                        and (diff & mask_b & ~mask_a).sum() > 500
+                    )
+
+                img_b = _screenshot_when(page, arm_moved)
                 from PIL import Image
 
                 Image.fromarray(img_a.astype(np.uint8)).save(shots / "a.png")
                 Image.fromarray(img_b.astype(np.uint8)).save(shots / "b.png")
 
-                diff = (np.abs(img_b - img_a).max(axis=2) > 40) & outside
-                mask_b = _arm_mask(robot, q_b, camera, (h, w))
+                diff = _changed(img_a, img_b, outside)
                 near_arm = _dilate(mask_a | mask_b, 6)
                 changed = int(diff.sum())
                 assert changed > 2000, f"the screenshots hardly differ ({changed} pixels)"
@@ -558,18 +600,16 @@ def test_page_in_headless_chromium(viewer_mod, tmp_path):
                 verdict = page.locator("[data-ik-verdict]").first
                 before = v.target
                 world = robot.base @ before
-                length = v._target_ctrl.scale  # the gizmo's arrows, m
+                length = v.scene.target.scale  # the gizmo's arrows, m
                 grab = _project(camera, world[:3, 3] + 0.75 * length * world[:3, 0], (h, w))
                 origin = _project(camera, world[:3, 3], (h, w))
                 away = (origin - grab) / np.linalg.norm(origin - grab)
                 page.mouse.move(*grab)
                 page.mouse.down()
-                for k in range(1, 11):
-                    page.mouse.move(*(grab + 7.0 * k * away))
-                    time.sleep(0.03)
+                page.mouse.move(*(grab + 70.0 * away), steps=10)  # 7 pixels a step
                 page.mouse.up()
                 _wait(lambda: abs(v.target[0, 3] - before[0, 3]) > 0.05, what="the dragged target")
-                assert v.wait_idle(10.0)
+                assert v.wait_idle(PATIENCE)
                 _wait_readout(page, v)
                 # unreachable, then reachable again
                 far = robot.fk(q_b)
@@ -585,7 +625,6 @@ def test_page_in_headless_chromium(viewer_mod, tmp_path):
                 assert res.success
                 _wait_readout(page, v)
                 assert "IK reachable" in verdict.inner_text()
-                _settle(page, timeout=3.0)
             finally:
                 ctx.close()
     finally:
