@@ -28,9 +28,9 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import armlab
+from armlab.io import _xml as io_xml
 from armlab.io import mjcf as io_mjcf
 from armlab.io import toml as _toml
-from armlab.io import urdf as io_urdf
 from armlab.io.mjcf import to_mjcf, write_mjcf
 from armlab.io.urdf import load_urdf, to_urdf, write_urdf
 from armlab.model import design
@@ -348,7 +348,7 @@ def test_export_link_names_are_unique_and_not_reserved():
     clash = armlab.Robot(
         name="clash", convention="modified", joints=robot.joints, links=links, tool=robot.tool
     )
-    assert io_urdf.link_names(clash) == ["link1", "arm", "link3", "link4"]
+    assert io_xml.link_names(clash) == ["link1", "arm", "link3", "link4"]
     check_kinematics(clash, pin_oracle(clash), random_states(clash, 5, 7), "pinocchio")
     check_kinematics(clash, mujoco_oracle(clash), random_states(clash, 5, 8), "mujoco")
 
@@ -435,7 +435,7 @@ def test_mujoco_geoms_and_meshes_are_placed_like_the_shapes():
     assert m.nmesh == sum(s.kind in ("tube", "hollow_box") for s, _ in expected)
     for g, (shape, pose) in enumerate(expected):
         xpos, xmat = d.geom_xpos[g], d.geom_xmat[g].reshape(3, 3)
-        if shape.kind in io_urdf.PRIMITIVES:
+        if shape.kind in io_xml.PRIMITIVES:
             assert_close(xpos, pose[:3, 3], what=f"geom {g} pos")
             assert_close(xmat, pose[:3, :3], what=f"geom {g} rot")
             dims = shape.dims
@@ -451,7 +451,7 @@ def test_mujoco_geoms_and_meshes_are_placed_like_the_shapes():
             mesh = m.geom_dataid[g]
             a, k = m.mesh_vertadr[mesh], m.mesh_vertnum[mesh]
             world = m.mesh_vert[a : a + k] @ xmat.T + xpos  # MuJoCo re-centres meshes
-            v, _ = io_urdf.local_mesh(shape)
+            v, _ = io_xml.local_mesh(shape)
             ref = v @ pose[:3, :3].T + pose[:3, 3]
             assert world.shape == ref.shape
             assert_close(np.sort(world, axis=0), np.sort(ref, axis=0), atol=1e-6, what="mesh")
@@ -471,7 +471,7 @@ def test_urdf_meshes_are_binary_stl_and_pinocchio_places_the_geometry(tmp_path):
         count = int(np.frombuffer(raw[80:84], "<u4")[0])
         assert len(raw) == 84 + 50 * count  # binary STL
         mesh = trimesh.load(p, process=False)
-        v, f = io_urdf.local_mesh(shape)
+        v, f = io_xml.local_mesh(shape)
         assert len(mesh.faces) == len(f) and count == len(f)
         assert_close(mesh.vertices[mesh.faces].reshape(-1, 3), v[f].reshape(-1, 3), atol=1e-6)
         full = trimesh.Trimesh(v, f, process=True)
@@ -627,7 +627,7 @@ def test_bundled_urdf_round_trip(name, tmp_path):
     robot = armlab.load(name)
     again = load_urdf(to_urdf(robot))
     check_round_trip(robot, again, random_states(robot, 50, seed=9))
-    assert [l.name for l in again.links] == io_urdf.link_names(robot)
+    assert [l.name for l in again.links] == io_xml.link_names(robot)
     assert_close(again.gravity_vector, robot.base[:3, :3].T @ np.array([0, 0, -9.81]), atol=1e-15)
     # from a file, through armlab.load, with meshes beside it
     from_file = armlab.load(write_urdf(robot, tmp_path / f"{name}.urdf"))

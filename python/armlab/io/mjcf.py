@@ -50,7 +50,7 @@ from typing import Any
 import numpy as np
 
 from armlab.errors import ArgumentError
-from armlab.io.urdf import PRIMITIVES, fmt, fmts, joint_frame_chain, local_mesh
+from armlab.io._xml import PRIMITIVES, fmt, fmts, joint_frame_chain, local_mesh
 from armlab.model import design as _design
 from armlab.model.robot import Robot
 

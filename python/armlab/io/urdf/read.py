@@ -1,0 +1,521 @@
+"""URDF import: :func:`load_urdf` (what it reads and rejects: :mod:`armlab.io.urdf`)."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import xml.etree.ElementTree as ET
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from armlab.errors import ArmlabError, ModelError, ParseError
+from armlab.io._xml import BIG, WORLD_GRAVITY, rotate_inertia, xyz_rpy
+from armlab.model import design as _design
+from armlab.model.parts import Joint, Link, align_z, check_inertial, pose_matrix
+from armlab.model.robot import Robot
+
+__all__ = ["load_urdf"]
+
+# ----------------------------------------------------------------------------------------------------
+# import
+
+
+class _Src:
+    """The file (or "<string>") being read, for messages."""
+
+    def __init__(self, name: str) -> None:
+        self.name = name
+
+    def parse(self, where: str, msg: str) -> ParseError:
+        return ParseError(f"{self.name}: {where}: {msg}")
+
+    def model(self, where: str, msg: str) -> ModelError:
+        return ModelError(f"{self.name}: {where}: {msg}")
+
+
+def _elem(tag: str, el: ET.Element, index: int | None = None) -> str:
+    """``joint[@name='j2']`` (or ``joint[3]`` when unnamed: 1-based position among its kind)."""
+    name = el.get("name")
+    if name is not None:
+        return f"{tag}[@name={name!r}]"
+    return f"{tag}[{index}]" if index is not None else tag
+
+
+def _attr(src: _Src, el: ET.Element, key: str, where: str) -> str:
+    v = el.get(key)
+    if v is None:
+        raise src.parse(where, f"<{el.tag}> is missing the required attribute {key!r}")
+    return v
+
+
+def _numbers(src: _Src, text: str, n: int, where: str, *, allow_inf: bool = False) -> np.ndarray:
+    parts = text.split()
+    if len(parts) != n:
+        raise src.parse(where, f"expected {n} number{'s' if n > 1 else ''}, got {text!r}")
+    out = []
+    for p in parts:
+        try:
+            v = float(p)
+        except ValueError:
+            raise src.parse(
+                where, f"expected {n} number{'s' if n > 1 else ''}, got {text!r}"
+            ) from None
+        if math.isnan(v) or (math.isinf(v) and not allow_inf):
+            raise src.parse(where, f"expected finite numbers, got {text!r}")
+        out.append(v)
+    return np.array(out)
+
+
+def _number(
+    src: _Src,
+    el: ET.Element,
+    key: str,
+    where: str,
+    default: float | None = None,
+    *,
+    allow_inf: bool = False,
+) -> float:
+    v = el.get(key)
+    if v is None:
+        if default is None:
+            raise src.parse(where, f"<{el.tag}> is missing the required attribute {key!r}")
+        return default
+    return float(_numbers(src, v, 1, f"{where}/@{key}", allow_inf=allow_inf)[0])
+
+
+def _read_origin(src: _Src, parent: ET.Element, where: str) -> tuple[np.ndarray, np.ndarray]:
+    o = parent.find("origin")
+    if o is None:
+        return np.zeros(3), np.zeros(3)
+    xyz = _numbers(src, o.get("xyz", "0 0 0"), 3, f"{where}/origin/@xyz")
+    rpy = _numbers(src, o.get("rpy", "0 0 0"), 3, f"{where}/origin/@rpy")
+    return xyz, rpy
+
+
+@dataclasses.dataclass
+class _ULink:
+    name: str
+    where: str
+    inertial: _design.MassProperties | None  # in the URDF link frame; None: no (or zero) mass
+    visuals: list[tuple[str, dict[str, Any], np.ndarray, str]]  # kind, dims, pose, where
+    empty: bool
+
+
+@dataclasses.dataclass
+class _UJoint:
+    name: str
+    type: str
+    parent: str
+    child: str
+    origin: np.ndarray
+    xyz: np.ndarray
+    rpy: np.ndarray
+    axis: np.ndarray
+    limits: np.ndarray
+    velocity: float
+    effort: float
+    where: str
+
+
+def _read_inertial(src: _Src, el: ET.Element, where: str) -> _design.MassProperties | None:
+    w = f"{where}/inertial"
+    m_el = el.find("mass")
+    if m_el is None:
+        raise src.parse(w, "<inertial> has no <mass>")
+    mass = _number(src, m_el, "value", f"{w}/mass")
+    i_el = el.find("inertia")
+    if i_el is None:
+        raise src.parse(w, "<inertial> has no <inertia>")
+    vals = {
+        k: _number(src, i_el, k, f"{w}/inertia") for k in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
+    }
+    xyz, rpy = _read_origin(src, el, w)
+    if mass < 0:
+        raise src.model(f"{w}/mass/@value", f"expected a mass >= 0 kg, got {mass}")
+    inertia = np.array(
+        [
+            [vals["ixx"], vals["ixy"], vals["ixz"]],
+            [vals["ixy"], vals["iyy"], vals["iyz"]],
+            [vals["ixz"], vals["iyz"], vals["izz"]],
+        ]
+    )
+    p = np.linalg.eigvalsh(inertia)
+    scale = max(float(np.abs(p).max()), 1e-300)
+    if p[0] < -1e-12 * scale:
+        raise src.model(
+            f"{w}/inertia",
+            f"expected a positive semi-definite inertia, but its principal moments are {p.tolist()} "
+            "kg m^2",
+        )
+    if p[0] + p[1] < p[2] * (1 - 1e-9) - 1e-300:
+        raise src.model(
+            f"{w}/inertia",
+            f"principal moments {p.tolist()} kg m^2 break the triangle inequality I1 + I2 >= I3 "
+            "(no rigid body has them)",
+        )
+    if mass == 0:
+        return None
+    r = _design.rpy_to_matrix(rpy)
+    return _design.MassProperties(mass=mass, com=xyz, inertia=rotate_inertia(r, inertia))
+
+
+_GEOMETRY = {"box": ("size",), "cylinder": ("radius", "length"), "sphere": ("radius",)}
+
+
+def _read_link(src: _Src, el: ET.Element, index: int) -> _ULink:
+    where = _elem("link", el, index)
+    name = _attr(src, el, "name", where)
+    inertials = el.findall("inertial")
+    if len(inertials) > 1:
+        raise src.parse(where, "a link has at most one <inertial>")
+    inertial = _read_inertial(src, inertials[0], where) if inertials else None
+    visuals = []
+    for k, v in enumerate(el.findall("visual"), start=1):
+        w = f"{where}/visual[{k}]"
+        xyz, rpy = _read_origin(src, v, w)
+        g = v.find("geometry")
+        if g is None or len(g) == 0:
+            raise src.parse(w, "<visual> has no <geometry>")
+        shape = g[0]
+        gw = f"{w}/geometry/{shape.tag}"
+        if shape.tag == "mesh":
+            continue  # not an armlab shape: skipped (module docstring)
+        if shape.tag not in _GEOMETRY:
+            raise src.parse(
+                gw, f"unknown geometry <{shape.tag}>; expected box, cylinder, sphere or mesh"
+            )
+        dims: dict[str, Any] = {}
+        for key in _GEOMETRY[shape.tag]:
+            text = _attr(src, shape, key, gw)
+            values = _numbers(src, text, 3 if key == "size" else 1, f"{gw}/@{key}")
+            if (values <= 0).any():
+                raise src.model(f"{gw}/@{key}", f"expected positive dimensions (m), got {text!r}")
+            dims[key] = tuple(values) if key == "size" else float(values[0])
+        visuals.append((shape.tag, dims, pose_matrix(xyz, rpy), gw))
+    empty = not inertials and el.find("visual") is None and el.find("collision") is None
+    return _ULink(name, where, inertial, visuals, empty)
+
+
+_SUPPORTED = ("revolute", "continuous", "prismatic", "fixed")
+
+
+def _read_joint(src: _Src, el: ET.Element, index: int) -> _UJoint:
+    where = _elem("joint", el, index)
+    name = _attr(src, el, "name", where)
+    jt = _attr(src, el, "type", where)
+    if jt in ("floating", "planar"):
+        raise src.parse(
+            f"{where}/@type",
+            f"{jt} joints are not supported: armlab reads serial chains of revolute, continuous, "
+            "prismatic and fixed joints",
+        )
+    if jt not in _SUPPORTED:
+        raise src.parse(
+            f"{where}/@type", f"unknown joint type {jt!r}; expected one of {_SUPPORTED}"
+        )
+    if el.find("mimic") is not None:
+        raise src.parse(
+            f"{where}/mimic",
+            "mimic joints are not supported: every armlab joint has its own variable",
+        )
+    parents = [p for p in (el.find("parent"),) if p is not None]
+    children = [c for c in (el.find("child"),) if c is not None]
+    if not parents:
+        raise src.parse(where, "<joint> has no <parent>")
+    if not children:
+        raise src.parse(where, "<joint> has no <child>")
+    parent = _attr(src, parents[0], "link", f"{where}/parent")
+    child = _attr(src, children[0], "link", f"{where}/child")
+    xyz, rpy = _read_origin(src, el, where)
+    axis = np.array([1.0, 0.0, 0.0])
+    a_el = el.find("axis")
+    if a_el is not None:
+        axis = _numbers(src, a_el.get("xyz", "1 0 0"), 3, f"{where}/axis/@xyz")
+    limits = np.array([-math.inf, math.inf])
+    velocity = effort = math.inf
+    l_el = el.find("limit")
+    if jt in ("revolute", "prismatic") and l_el is None:
+        raise src.parse(where, f"a {jt} joint needs a <limit> (lower, upper, effort, velocity)")
+    if jt != "fixed" and l_el is not None:
+        lw = f"{where}/limit"
+        effort = _big(_number(src, l_el, "effort", lw, allow_inf=True))
+        velocity = _big(_number(src, l_el, "velocity", lw, allow_inf=True))
+        for key, v in (("effort", effort), ("velocity", velocity)):
+            if v < 0:
+                raise src.model(f"{lw}/@{key}", f"expected a value >= 0, got {v}")
+        effort = math.inf if effort == 0 else effort
+        velocity = math.inf if velocity == 0 else velocity
+        if jt != "continuous":
+            lo = _big(_number(src, l_el, "lower", lw, 0.0, allow_inf=True))
+            hi = _big(_number(src, l_el, "upper", lw, 0.0, allow_inf=True))
+            if not lo < hi:
+                raise src.model(lw, f"expected lower < upper, got lower = {lo}, upper = {hi}")
+            limits = np.array([lo, hi])
+    if jt != "fixed":
+        norm = float(np.linalg.norm(axis))
+        if norm < 1e-12:
+            raise src.model(f"{where}/axis/@xyz", f"expected a non-zero axis, got {axis.tolist()}")
+    origin = pose_matrix(xyz, rpy)
+    return _UJoint(name, jt, parent, child, origin, xyz, rpy, axis, limits, velocity, effort, where)
+
+
+def _big(v: float) -> float:
+    """+-BIG (what exporters write for an infinite value) as +-inf."""
+    return math.copysign(math.inf, v) if abs(v) >= BIG else v
+
+
+def _chain(src: _Src, links: dict[str, _ULink], joints: list[_UJoint]) -> list[str | _UJoint]:
+    """Checks that links and joints form one serial chain; returns it from the root:
+    [root, joint, link, joint, link, ...]."""
+    child_of: dict[str, _UJoint] = {}
+    children: dict[str, list[_UJoint]] = {name: [] for name in links}
+    for j in joints:
+        for role, ref in (("parent", j.parent), ("child", j.child)):
+            if ref not in links:
+                raise src.parse(f"{j.where}/{role}", f"no <link> named {ref!r}")
+        if j.child in child_of:
+            raise src.parse(
+                f"{j.where}/child",
+                f"link {j.child!r} is already the child of joint {child_of[j.child].name!r} "
+                "(a link has one parent joint)",
+            )
+        child_of[j.child] = j
+        children[j.parent].append(j)
+    for name, cj in children.items():
+        if len(cj) > 1:
+            raise src.parse(
+                links[name].where,
+                f"link {name!r} has {len(cj)} child joints ({', '.join(repr(j.name) for j in cj)}): "
+                "a branching tree is not a serial chain",
+            )
+    roots = [name for name in links if name not in child_of]
+    if len(roots) != 1:
+        if not roots:
+            raise src.parse("robot", "no root link (every link is the child of a joint: a cycle)")
+        raise src.parse(
+            "robot", f"{len(roots)} root links ({', '.join(map(repr, roots))}): expected one chain"
+        )
+    out: list[str | _UJoint] = [roots[0]]
+    seen = {roots[0]}
+    name = roots[0]
+    while children[name]:
+        j = children[name][0]
+        name = j.child
+        if name in seen:  # pragma: no cover - impossible with one parent per link and one root
+            raise src.parse(j.where, "the chain has a cycle")
+        seen.add(name)
+        out += [j, name]
+    missing = [n for n in links if n not in seen]
+    if missing:
+        raise src.parse(
+            _elem("link", ET.Element("link", name=missing[0])),
+            f"links {missing} are not connected to the root link {roots[0]!r} (a cycle?)",
+        )
+    return out
+
+
+def _parse_xml(source: str | Path) -> tuple[_Src, ET.Element, Path | None]:
+    path: Path | None = None
+    if isinstance(source, bytes):
+        source = source.decode("utf-8")
+    if isinstance(source, str) and source.lstrip().startswith("<"):
+        src, text = _Src("<string>"), source
+    else:
+        path = Path(source)
+        src = _Src(str(path))
+        try:
+            text = path.read_text(encoding="utf-8")
+        except FileNotFoundError:
+            raise ParseError(f"{path}: no such file") from None
+        except (OSError, UnicodeDecodeError) as e:
+            raise ParseError(f"{path}: cannot read: {e}") from None
+    try:
+        root = ET.fromstring(text)
+    except ET.ParseError as e:
+        raise ParseError(f"{src.name}: not well-formed XML: {e}") from None
+    if root.tag != "robot":
+        raise src.parse(f"<{root.tag}>", "expected the root element <robot>")
+    return src, root, path
+
+
+def load_urdf(source: str | Path) -> Robot:
+    """A :class:`~armlab.Robot` (convention "general") from a URDF file path or URDF text (a string
+    starting with ``<``). See :mod:`armlab.io.urdf` for what is read and what is rejected."""
+    src, root, path = _parse_xml(source)
+    name = _attr(src, root, "name", "robot")
+    links, joints = _read_elements(src, root)
+    chain, base, gravity = _world_mount(_chain(src, links, joints), links)
+    bodies = _walk(src, chain, links)
+    try:
+        return Robot(
+            name=name,
+            convention="general",
+            joints=bodies.joints,
+            links=_moving_links(src, bodies),
+            tool=bodies.tool,
+            base=base,
+            gravity_vector=gravity,
+            base_shapes=bodies.shapes[0],
+            description=f"Imported from URDF ({src.name}).",
+            path=path,
+        )
+    except ModelError as e:
+        msg = str(e)
+        raise ModelError(msg if msg.startswith(src.name) else f"{src.name}: {msg}") from None
+
+
+def _read_elements(src: _Src, root: ET.Element) -> tuple[dict[str, _ULink], list[_UJoint]]:
+    """The ``<link>`` elements by name and the ``<joint>`` elements in order, names distinct."""
+    links: dict[str, _ULink] = {}
+    for k, el in enumerate(root.findall("link"), start=1):
+        link = _read_link(src, el, k)
+        if link.name in links:
+            raise src.parse(link.where, f"a second <link> named {link.name!r}")
+        links[link.name] = link
+    joints: list[_UJoint] = []
+    seen_joints: set[str] = set()
+    for k, el in enumerate(root.findall("joint"), start=1):
+        j = _read_joint(src, el, k)
+        if j.name in seen_joints:
+            raise src.parse(j.where, f"a second <joint> named {j.name!r}")
+        seen_joints.add(j.name)
+        joints.append(j)
+    if not links:
+        raise src.parse("robot", "no <link> elements")
+    return links, joints
+
+
+def _world_mount(
+    chain: list[str | _UJoint], links: dict[str, _ULink]
+) -> tuple[list[str | _UJoint], np.ndarray | None, np.ndarray]:
+    """``(chain, base, gravity)``: an empty root link ``world`` fixed to the next link is the world
+    placement ``base`` (4, 4) of frame 0 and leaves the chain; gravity (m/s^2) in frame 0 is then
+    ``R_base^T`` times the z-up world's."""
+    gravity = np.array(WORLD_GRAVITY)
+    first = links[str(chain[0])]
+    mount = chain[1] if len(chain) > 1 else None
+    if (
+        first.name == "world"
+        and first.empty
+        and isinstance(mount, _UJoint)
+        and mount.type == "fixed"
+    ):
+        base = mount.origin
+        return chain[2:], base, base[:3, :3].T @ gravity
+    return chain, None, gravity
+
+
+@dataclasses.dataclass
+class _Bodies:
+    """The chain merged into armlab's bodies: body 0 is the base, body k the link moved by joint k.
+    ``parts[k]``: mass properties in link frame k with the URDF link each came from; ``shapes[k]``;
+    ``names[k]``; ``joints`` the moving joints; ``tool`` the last URDF frame in link frame n."""
+
+    parts: list[list[tuple[_design.MassProperties, str]]]
+    shapes: list[list[_design.Shape]]
+    names: list[str]
+    joints: list[Joint]
+    tool: np.ndarray
+
+
+def _walk(src: _Src, chain: list[str | _UJoint], links: dict[str, _ULink]) -> _Bodies:
+    """Merges the fixed joints of ``chain`` into the moving bodies (see :mod:`armlab.io.urdf`)."""
+    # f is the current URDF link frame in armlab link frame k (k: the moving joints so far).
+    f = np.eye(4)
+    merged = True  # f is the identity, so a joint's xyz/rpy can be kept as written
+    bodies = _Bodies([[]], [[]], [str(chain[0])], [], f)
+    for item in chain:
+        if isinstance(item, str):
+            _add_link(src, links[item], f, bodies)
+        elif item.type == "fixed":
+            f = f @ item.origin
+            merged = False
+        else:
+            bodies.joints.append(_moving_joint(item, f, merged))
+            bodies.parts.append([])
+            bodies.shapes.append([])
+            bodies.names.append(item.child)
+            f = np.eye(4)
+            merged = True
+    if not bodies.joints:
+        raise src.parse("robot", "no moving joint (revolute, continuous or prismatic)")
+    bodies.tool = f
+    return bodies
+
+
+def _add_link(src: _Src, link: _ULink, f: np.ndarray, bodies: _Bodies) -> None:
+    """Adds the inertial (not to the base) and the visuals of ``link``, whose frame is ``f`` in the
+    current body's frame, to that body."""
+    k = len(bodies.parts) - 1
+    if link.inertial is not None and k > 0:
+        r, p = f[:3, :3], f[:3, 3]
+        props = _design.MassProperties(
+            mass=link.inertial.mass,
+            com=r @ link.inertial.com + p,
+            inertia=rotate_inertia(r, link.inertial.inertia),
+        )
+        bodies.parts[k].append((props, link.name))
+    for kind, dims, pose, w in link.visuals:
+        try:
+            bodies.shapes[k].append(_design.Shape(kind, dims, f @ pose, inertial=False))
+        except ArmlabError as e:
+            raise src.model(w, str(e)) from None
+
+
+def _moving_joint(j: _UJoint, f: np.ndarray, merged: bool) -> Joint:
+    """armlab's joint for the URDF joint ``j`` placed at ``f @ j.origin``: its axis turned onto z."""
+    xyz, rpy = (j.xyz, j.rpy) if merged else xyz_rpy(f @ j.origin)
+    axis = j.axis
+    align = np.eye(4)
+    align[:3, :3] = align_z(axis / float(np.linalg.norm(axis)))
+    return Joint(
+        j.name,
+        "prismatic" if j.type == "prismatic" else "revolute",
+        j.limits,
+        j.velocity,
+        j.effort,
+        dh=None,
+        offset=0.0,
+        pre=pose_matrix(xyz, rpy) @ align,
+        post=align.T.copy(),
+        xyz=tuple(float(v) for v in xyz),
+        rpy=tuple(float(v) for v in rpy),
+        axis=tuple(float(v) for v in axis),
+    )
+
+
+def _moving_links(src: _Src, bodies: _Bodies) -> list[Link] | None:
+    """One link per moving body with its merged mass properties, checked; None when no link of
+    the file has an inertial (a kinematic model)."""
+    if not any(bodies.parts[1:]):
+        return None
+    out = []
+    for k in range(1, len(bodies.joints) + 1):
+        w = f"link[@name={bodies.names[k]!r}]"
+        if not bodies.parts[k]:
+            raise src.model(
+                w,
+                f"the link moved by joint {bodies.joints[k - 1].name!r} has no mass (no "
+                "<inertial>, or mass 0, on it or its fixed children); armlab needs a mass > 0 "
+                "on every moving link, or no <inertial> anywhere for a kinematic model",
+            )
+        parts = [p for p, _ in bodies.parts[k]]
+        props = _design.combine(parts) if len(parts) > 1 else parts[0]
+        where = w if len(parts) == 1 else f"{w} (merged with {[s for _, s in bodies.parts[k][1:]]})"
+        try:
+            check_inertial(props.mass, np.asarray(props.com), np.asarray(props.inertia), where)
+        except ModelError as e:
+            raise ModelError(f"{src.name}: {e}") from None
+        out.append(
+            Link(
+                bodies.names[k],
+                props.mass,
+                np.array(props.com),
+                np.array(props.inertia),
+                tuple(bodies.shapes[k]),
+                explicit=True,
+            )
+        )
+    return out
