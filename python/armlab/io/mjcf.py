@@ -188,9 +188,21 @@ def to_mjcf(
     if not (math.isfinite(ts) and ts > 0):
         raise ArgumentError(f"timestep: expected a finite number > 0 s, got {timestep!r}")
     gains = _gains(robot, kp, kd) if actuators == "position" else None
-
-    bodies, tool = joint_frame_chain(robot)
     root = ET.Element("mujoco", model=robot.name)
+    _header(root, robot, ts, integrator)
+    asset = ET.SubElement(root, "asset")
+    _worldbody(ET.SubElement(root, "worldbody"), asset, robot, segments)
+    if len(asset) == 0:
+        root.remove(asset)
+    if actuators != "none":
+        _actuators(ET.SubElement(root, "actuator"), robot, actuators, gains)
+    ET.indent(root, space="  ")
+    return '<?xml version="1.0" encoding="utf-8"?>\n' + ET.tostring(root, encoding="unicode") + "\n"
+
+
+def _header(root: ET.Element, robot: Robot, ts: float, integrator: str) -> None:
+    """The comment, compiler and option elements, and robot.base as the custom numeric
+    ``armlab_base`` (pos (3,) m and quat (4,) w, x, y, z; not applied to the world)."""
     base_pos = robot.base[:3, 3]
     base_quat = quaternion(robot.base[:3, :3])
     root.append(
@@ -213,31 +225,18 @@ def to_mjcf(
         size="7",
         data=fmts(np.concatenate([base_pos, base_quat])),
     )
-    asset = ET.SubElement(root, "asset")
-    world = ET.SubElement(root, "worldbody")
+
+
+def _worldbody(world: ET.Element, asset: ET.Element, robot: Robot, segments: int) -> None:
+    """The base geometry and the nested bodies of the chain, each with its joint, inertial and
+    geometry, and the tool body."""
     _geoms(world, asset, [(s, s.pose) for s in robot.base_shapes], "base", _BASE_RGBA, segments)
+    bodies, tool = joint_frame_chain(robot)
     parent = world
     for b in bodies:
         body = ET.SubElement(parent, "body", name=b.name)
         _place(body, b.origin)
-        lo, hi = (float(v) for v in b.joint.limits)
-        j = ET.SubElement(
-            body,
-            "joint",
-            name=b.joint.name,
-            type="hinge" if b.joint.type == "revolute" else "slide",
-            pos="0 0 0",
-            axis="0 0 1",
-        )
-        if math.isfinite(lo) and math.isfinite(hi):
-            j.set("limited", "true")
-            j.set("range", fmts([lo, hi]))
-        else:
-            j.set("limited", "false")
-        if b.joint.armature != 0.0:
-            j.set("armature", fmts([b.joint.armature]))
-        if b.joint.viscous != 0.0:
-            j.set("damping", fmts([b.joint.viscous]))
+        _joint(body, b.joint)
         i = b.inertia
         ET.SubElement(
             body,
@@ -253,38 +252,58 @@ def to_mjcf(
     tool_body = ET.SubElement(parent, "body", name="tool")
     _place(tool_body, tool)
     ET.SubElement(tool_body, "site", name="tool", size="0.01")
-    if len(asset) == 0:
-        root.remove(asset)
 
-    if actuators != "none":
-        act = ET.SubElement(root, "actuator")
-        for k, joint in enumerate(robot.joints):
-            effort = float(joint.effort_limit)
-            if actuators == "motor":
-                a = ET.SubElement(act, "motor", name=joint.name, joint=joint.name, gear="1")
-                if math.isfinite(effort):
-                    a.set("ctrllimited", "true")
-                    a.set("ctrlrange", fmts([-effort, effort]))
-                else:
-                    a.set("ctrllimited", "false")
-            else:
-                assert gains is not None
-                a = ET.SubElement(
-                    act,
-                    "position",
-                    name=joint.name,
-                    joint=joint.name,
-                    kp=fmt(gains[0][k]),
-                    kv=fmt(gains[1][k]),
-                    ctrllimited="false",
-                )
-                if math.isfinite(effort):
-                    a.set("forcelimited", "true")
-                    a.set("forcerange", fmts([-effort, effort]))
-                else:
-                    a.set("forcelimited", "false")
-    ET.indent(root, space="  ")
-    return '<?xml version="1.0" encoding="utf-8"?>\n' + ET.tostring(root, encoding="unicode") + "\n"
+
+def _joint(body: ET.Element, joint: Any) -> None:
+    """The hinge or slide of an armlab joint about (along) the body's z axis: range, armature and
+    damping (the viscous friction)."""
+    lo, hi = (float(v) for v in joint.limits)
+    j = ET.SubElement(
+        body,
+        "joint",
+        name=joint.name,
+        type="hinge" if joint.type == "revolute" else "slide",
+        pos="0 0 0",
+        axis="0 0 1",
+    )
+    if math.isfinite(lo) and math.isfinite(hi):
+        j.set("limited", "true")
+        j.set("range", fmts([lo, hi]))
+    else:
+        j.set("limited", "false")
+    if joint.armature != 0.0:
+        j.set("armature", fmts([joint.armature]))
+    if joint.viscous != 0.0:
+        j.set("damping", fmts([joint.viscous]))
+
+
+def _actuators(
+    act: ET.Element, robot: Robot, actuators: str, gains: tuple[np.ndarray, np.ndarray] | None
+) -> None:
+    """One motor (torque, ctrlrange the effort limit) or position servo (``kp``, ``kv`` = ``kd``,
+    forcerange the effort limit) per joint."""
+    for k, joint in enumerate(robot.joints):
+        effort = float(joint.effort_limit)
+        if actuators == "motor":
+            a = ET.SubElement(act, "motor", name=joint.name, joint=joint.name, gear="1")
+            limited, key = "ctrllimited", "ctrlrange"
+        else:
+            assert gains is not None
+            a = ET.SubElement(
+                act,
+                "position",
+                name=joint.name,
+                joint=joint.name,
+                kp=fmt(gains[0][k]),
+                kv=fmt(gains[1][k]),
+                ctrllimited="false",
+            )
+            limited, key = "forcelimited", "forcerange"
+        if math.isfinite(effort):
+            a.set(limited, "true")
+            a.set(key, fmts([-effort, effort]))
+        else:
+            a.set(limited, "false")
 
 
 def write_mjcf(robot: Robot, path: str | Path, **options: Any) -> Path:

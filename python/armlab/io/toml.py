@@ -343,12 +343,7 @@ def parse(data: Mapping[str, Any], path: Path | str) -> Robot:
     base = _pose(ctx, data["base"], "base") if "base" in data else None
     tool = _pose(ctx, data["tool"], "tool") if "tool" in data else None
 
-    materials = dict(_design.MATERIALS)
-    for k, v in _table(ctx, data.get("materials", {}), "materials").items():
-        rho = _num(ctx, v, f"materials.{k}")
-        if rho <= 0:
-            raise ctx.model(f"materials.{k}", f"expected a density > 0 kg/m^3, got {rho}")
-        materials[k] = rho
+    materials = _materials(ctx, data)
     user_materials = {k: materials[k] for k in data.get("materials", {})}
 
     raw_joints = _require(ctx, data, "joint", "")
@@ -370,26 +365,8 @@ def parse(data: Mapping[str, Any], path: Path | str) -> Robot:
     base_shapes = [_shape(ctx, s, f"base_shape[{k}]", materials) for k, s in enumerate(raw_base)]
 
     lim = np.array([j.limits for j in joints])
-    poses = {}
-    for k, v in _table(ctx, data.get("poses", {}), "poses").items():
-        q = _vec(ctx, v, n, f"poses.{k}")
-        bad = np.nonzero((q < lim[:, 0]) | (q > lim[:, 1]))[0]
-        if bad.size:
-            i = int(bad[0])
-            raise ctx.model(
-                f"poses.{k}[{i}]",
-                f"{q[i]} is outside joint {i + 1}'s limits [{lim[i, 0]}, {lim[i, 1]}]",
-            )
-        poses[k] = q
-    gains: dict[str, dict[str, np.ndarray]] = {}
-    for c, g in _table(ctx, data.get("controller", {}), "controller").items():
-        gt = _table(ctx, g, f"controller.{c}")
-        gains[c] = {}
-        for k, v in gt.items():
-            vec = _vec(ctx, v, n, f"controller.{c}.{k}")
-            if (vec < 0).any():
-                raise ctx.model(f"controller.{c}.{k}", f"expected gains >= 0, got {vec.tolist()}")
-            gains[c][k] = vec
+    poses = _poses(ctx, data, lim)
+    gains = _gains(ctx, data, n)
     experiments = _experiments(ctx, data.get("experiment", {}), n, poses, lim)
     try:
         return Robot(
@@ -411,6 +388,47 @@ def parse(data: Mapping[str, Any], path: Path | str) -> Robot:
     except ModelError as e:
         msg = str(e)
         raise ModelError(msg if msg.startswith(str(path)) else f"{path}: {msg}") from None
+
+
+def _materials(ctx: _Ctx, data: Mapping[str, Any]) -> dict[str, float]:
+    """The bundled materials and the file's ``[materials]`` (name -> density, kg/m^3, > 0)."""
+    materials = dict(_design.MATERIALS)
+    for k, v in _table(ctx, data.get("materials", {}), "materials").items():
+        rho = _num(ctx, v, f"materials.{k}")
+        if rho <= 0:
+            raise ctx.model(f"materials.{k}", f"expected a density > 0 kg/m^3, got {rho}")
+        materials[k] = rho
+    return materials
+
+
+def _poses(ctx: _Ctx, data: Mapping[str, Any], lim: np.ndarray) -> dict[str, np.ndarray]:
+    """The ``[poses]`` (name -> (n,) joint values in SI), each within the limits ``lim`` (n, 2)."""
+    poses = {}
+    for k, v in _table(ctx, data.get("poses", {}), "poses").items():
+        q = _vec(ctx, v, len(lim), f"poses.{k}")
+        bad = np.nonzero((q < lim[:, 0]) | (q > lim[:, 1]))[0]
+        if bad.size:
+            i = int(bad[0])
+            raise ctx.model(
+                f"poses.{k}[{i}]",
+                f"{q[i]} is outside joint {i + 1}'s limits [{lim[i, 0]}, {lim[i, 1]}]",
+            )
+        poses[k] = q
+    return poses
+
+
+def _gains(ctx: _Ctx, data: Mapping[str, Any], n: int) -> dict[str, dict[str, np.ndarray]]:
+    """The ``[controller.NAME]`` tables: gain name -> (n,) gains >= 0."""
+    gains: dict[str, dict[str, np.ndarray]] = {}
+    for c, g in _table(ctx, data.get("controller", {}), "controller").items():
+        gt = _table(ctx, g, f"controller.{c}")
+        gains[c] = {}
+        for k, v in gt.items():
+            vec = _vec(ctx, v, n, f"controller.{c}.{k}")
+            if (vec < 0).any():
+                raise ctx.model(f"controller.{c}.{k}", f"expected gains >= 0, got {vec.tolist()}")
+            gains[c][k] = vec
+    return gains
 
 
 EXPERIMENT_KEYS = {"start", "step", "t_step", "duration", "dt"}
