@@ -41,14 +41,20 @@ JOINT_TYPES = ("revolute", "prismatic")
 # small SE(3) helpers (numpy; used for descriptions, not in hot paths)
 
 
-def _rot_x(a: float) -> np.ndarray:
+def _rotation(a: float, rows: slice) -> np.ndarray:
+    """The (4, 4) rotation by ``a`` (rad) in the plane of the coordinates ``rows``."""
     c, s = math.cos(a), math.sin(a)
-    return np.array([[1, 0, 0, 0], [0, c, -s, 0], [0, s, c, 0], [0, 0, 0, 1.0]])
+    t = np.eye(4)
+    t[rows, rows] = ((c, -s), (s, c))
+    return t
+
+
+def _rot_x(a: float) -> np.ndarray:
+    return _rotation(a, slice(1, 3))
 
 
 def _rot_z(a: float) -> np.ndarray:
-    c, s = math.cos(a), math.sin(a)
-    return np.array([[c, -s, 0, 0], [s, c, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1.0]])
+    return _rotation(a, slice(0, 2))
 
 
 def _trans(x: float, y: float, z: float) -> np.ndarray:
