@@ -3,6 +3,11 @@
 //! Sources: Craig (2005) ch. 3 and 5; Spong, Hutchinson and Vidyasagar (2006) sec. 4.6 for the geometric
 //! Jacobian `J = [z_i x (p_P - p_i); z_i]` (revolute) and `[z_i; 0]` (prismatic), linear rows first;
 //! the body (tool-frame) Jacobian is `blockdiag(R_0P^T, R_0P^T) J` (Corke 2017, eq. 8.4).
+//!
+//! Optimisations relative to the book-literal FK of [`crate::dynamics::reference::forward_kinematics`]
+//! (`^0T_i = ^0T_λ(i) X_T(i) X_J(q_i)` with 4x4 matrices): poses as (R, p), and the joint's motion
+//! applied to the placed frame directly (`Se3::mul_rot_z`: two columns rotated, with the
+//! branch-free `crate::math::sin_cos`; `Se3::mul_trans_z`: one column added), not as a product.
 
 use crate::data::Data;
 use crate::error::{check_finite, check_len, Result};

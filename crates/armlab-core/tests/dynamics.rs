@@ -14,7 +14,7 @@
 //!   (|E| reaches 1e3 J on the random chains, so the floor is ~4e-9 J/s there).
 
 use armlab_core::batch;
-use armlab_core::dynamics as dyn_;
+use armlab_core::dynamics::{self as dyn_, reference};
 use armlab_core::kinematics::{self as kin, JacobianFrame};
 use armlab_core::model::Drive;
 use armlab_core::spatial::{Mat3, Se3, Vec3};
@@ -972,4 +972,46 @@ fn negligible_bodies_stay_finite() {
     let tau = rnea(&model, &q, &q, &q, None);
     let qdd = aba(&model, &q, &q, &tau, None);
     assert!(qdd.iter().all(|v| v.is_finite()));
+}
+
+// ------------------------------------------------------------------------------------------------
+// the fast kernels against the book-literal reference (armlab_core::dynamics::reference)
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(256))]
+
+    /// FK, RNEA, CRBA and ABA on random chains (random joint types, DH placements in either
+    /// convention, masses, centres of mass, inertias, gravity and states) agree with Featherstone's
+    /// tables written literally. Tolerances, relative to `scale = 1 + max |entry|` of the reference
+    /// result: 1e-12 for FK, RNEA and CRBA (the same products, in another order); for the ABA, whose
+    /// rounding is amplified by the conditioning of the articulated inertias, 1e-12 on the
+    /// residual `RNEA_ref(q, qd, qdd) - tau` and 1e-10 times `cond(M)` on `qdd` itself.
+    #[test]
+    fn fast_kernels_match_the_reference(c in case_strategy()) {
+        let model = c.model();
+        let n = model.n();
+        // FK: every joint frame T_0_Ji
+        let mut data = Data::new(&model);
+        kin::forward(&model, &mut data, &c.q).unwrap();
+        for (t, t_ref) in data.joint_frames.iter().zip(reference::forward_kinematics(&model, &c.q)) {
+            let d = (t.to_matrix() - t_ref).abs().max();
+            prop_assert!(d <= 1e-12 * (1.0 + t_ref.abs().max()), "FK differs by {d}");
+        }
+        // RNEA (rigid bodies: the reference has ideal joints)
+        let tau_ref = reference::rnea(&model, &c.q, &c.qd, &c.x);
+        let tau = rigid_rnea(&model, &c.q, &c.qd, &c.x);
+        prop_assert!(max_diff(&tau, &tau_ref) <= 1e-12 * scale(&tau_ref), "RNEA {tau:?} vs {tau_ref:?}");
+        // CRBA
+        let m_ref = reference::crba(&model, &c.q);
+        let m = mass(&model, &c.q);
+        prop_assert!(max_diff(&m, m_ref.transpose().as_slice()) <= 1e-12 * scale(m_ref.as_slice()), "CRBA {m:?} vs {m_ref}");
+        // ABA
+        let mut qdd = vec![0.0; n];
+        dyn_::aba(&model, &mut data, &c.q, &c.qd, &c.x, None, &mut qdd).unwrap();
+        let qdd_ref = reference::aba(&model, &c.q, &c.qd, &c.x);
+        let kappa = condition(&m, n).max(1.0);
+        prop_assert!(max_diff(&qdd, &qdd_ref) <= 1e-10 * kappa * scale(&qdd_ref), "ABA {qdd:?} vs {qdd_ref:?}");
+        let residual: Vec<f64> = reference::rnea(&model, &c.q, &c.qd, &qdd).iter().zip(&c.x).map(|(t, x)| t - x).collect();
+        prop_assert!(residual.iter().all(|r| r.abs() <= 1e-12 * scale(&c.x) * scale(&qdd)), "ABA residual {residual:?}");
+    }
 }

@@ -1,5 +1,5 @@
 //! Batches of the dynamics: inputs of `N * n` values (row-major, one state a row), outputs of
-//! `N * k` values, run by the driver of [`super`] with the [`super::DYNAMICS`] grain; the RNEA and
+//! `N * k` values, run by the driver of [`super`] with the `DYNAMICS` grain; the RNEA and
 //! its special cases four states at a time by [`super::kernels`]. The per-state algorithms and
 //! their sources are in [`crate::dynamics`].
 

@@ -1,5 +1,5 @@
 //! Batches of the kinematics (FK, every frame, Jacobians, `Jdot qd`): `qs` of `N * n` values, run
-//! by the driver of [`super`] with the [`super::KINEMATICS`] grain, four states at a time by the
+//! by the driver of [`super`] with the `KINEMATICS` grain, four states at a time by the
 //! kernels of [`super::kernels`] where there is one. The per-state algorithms and their sources are
 //! in [`crate::kinematics`].
 

@@ -1,7 +1,7 @@
 //! Batches: the algorithms over many states at once, inputs of `N * n` values (row-major, one state
 //! a row), outputs of `N * k` values.
 //!
-//! - [`for_each_chunk`] is the one driver: it cuts a batch into runs of consecutive rows and, for
+//! - `for_each_chunk` is the one driver: it cuts a batch into runs of consecutive rows and, for
 //!   large batches, hands them to all cores (rayon), each worker with its own [`Data`]; nothing else
 //!   is allocated per state.
 //! - [`lanes`] holds the arithmetic on [`LANES`] states side by side and [`kernels`] the four-state

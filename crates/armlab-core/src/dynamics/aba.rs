@@ -16,6 +16,20 @@
 //! a_0 = -a_g
 //! for i = 1..n:   a' = iX_λ a_λ + c_i;   qdd_i = D_i^-1 (u_i - U_i^T a');   a_i = a' + S_i qdd_i
 //! ```
+//!
+//! Optimisations relative to the book-literal [`super::reference::aba`]:
+//! - poses and 3x3 blocks instead of 6x6 matrices; `S_i` along z written out (`U_i` is a block
+//!   column of `I^A_i`, `D_i` one of its entries);
+//! - for chains up to [`LOW_RANK_MAX`] joints `I^A_i` is kept as a rigid composite minus rank-one
+//!   terms (`articulate_low_rank`): moving it to the parent is one rigid-inertia transform and one
+//!   force transform a term, not a 6x6 congruence; longer chains use 3x3 blocks
+//!   (`articulate_blocks`);
+//! - `1 / D_i` is computed once (one division a joint, off the passes' dependency chains);
+//! - pass 2 leaves `U_i` in the parent's frame and `u_i - U_i · c_i`, so pass 3 needs no motion
+//!   transform on its chain; the first joint is seen from the second's frame (one force transform
+//!   instead of moving every term and the composite);
+//! - `c_1 = 0` and `a'_1` is gravity rotated (the first body moves with its joint alone);
+//! - constant-`n` copies for the common chain lengths and an AVX2/FMA copy, as in the RNEA.
 
 use crate::data::Data;
 use crate::error::{Error, Result};

@@ -15,6 +15,16 @@
 //! (mass, first moment, rotational inertia) and moved between frames by `Se3::act_inertia`; in a
 //! chain it is carried from each body to its parent, never stored.
 //! Each joint's rotor adds its reflected inertia (armature, `gear_ratio^2 rotor_inertia`) to `H_ii`.
+//!
+//! Optimisations relative to the book-literal [`super::reference::crba`]:
+//! - `I^c` is a rigid-body inertia (10 numbers) moved by `Se3::act_inertia`, not a 6x6 congruence;
+//!   in a chain it is carried from child to parent, never stored per body;
+//! - `F = I^c_i S_i` and `S^T F` are written out for an axis along z (`inertia_times_subspace`,
+//!   `project`);
+//! - the last step of each column down to the first joint only forms the component that joint
+//!   takes (`project_through`), and `H_00` adds what the subtree adds to it without moving the whole
+//!   composite into the first frame (`projected_through`);
+//! - constant-`n` copies for the common chain lengths and an AVX2/FMA copy, as in the RNEA.
 
 use crate::data::Data;
 use crate::error::Result;

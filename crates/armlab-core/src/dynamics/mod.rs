@@ -24,6 +24,7 @@ pub mod coriolis;
 pub mod crba;
 pub mod energy;
 pub mod minv;
+pub mod reference;
 pub mod rnea;
 
 pub use aba::aba;

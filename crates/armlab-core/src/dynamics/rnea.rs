@@ -20,6 +20,18 @@
 //! The joints' drives (see [`crate::model::Drive`]) then add, per joint, the rotor's reflected
 //! inertia and the friction: `tau_i += armature_i qdd_i + tau_f,i(qd_i)`. [`rnea`] includes them;
 //! [`rnea_rigid`] gives the rigid-body torque alone.
+//!
+//! Optimisations relative to the book-literal [`super::reference::rnea`]:
+//! - no 6x6 matrices: `X_i` is kept as a pose (R, p) and applied as `inv_act_motion` /
+//!   `act_force` (24 multiply-adds, not 36), `I_i` as (m, h, Ibar) (`RigidInertia::mul_motion`);
+//! - `S_i` is along z, so `S_i qd_i`, `v_i × S_i qd_i` and `S_i^T f_i` are written out
+//!   (`add_subspace`, `cross_subspace`, `project`: one entry, four products, one entry);
+//! - one forward pass per case (`qd`, `qdd` present or zero) chosen outside the loop; `g(q)` has its
+//!   own pass (`v = 0`: `a_i` is gravity rotated, `f_i = [m a; h × a]`);
+//! - the force of the first body is not carried to the base (nothing reads it);
+//! - chains of 2, 3, 4, 6 and 7 joints get copies with `n` a constant (`with_const_n!`: loops
+//!   unrolled, no bound checks), and an AVX2/FMA copy is chosen at run time (`multiversion!`);
+//!   the four-state batch copy is `crate::batch::kernels::rnea_lanes_unchecked`.
 
 use crate::data::Data;
 use crate::error::Result;
