@@ -7,12 +7,15 @@ call the compiled core directly; the functions here take a robot and ``q`` of sh
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from armlab import _arrays
 from armlab.errors import ArgumentError
+
+if TYPE_CHECKING:
+    from armlab.model.robot import Robot
 
 __all__ = [
     "manipulability",
@@ -32,7 +35,7 @@ def _rows(axes: str) -> slice:
         raise ArgumentError(f"axes: expected 'all', 'trans' or 'rot', got {axes!r}") from None
 
 
-def singular_values(robot: Any, q: Any, axes: str = "all", frame: str = "base") -> np.ndarray:
+def singular_values(robot: Robot, q: Any, axes: str = "all", frame: str = "base") -> np.ndarray:
     """Singular values of the Jacobian rows chosen by ``axes``, largest first: (k,) with
     k = min(rows, n), or (N, k) for a batch. Units mix m and rad when ``axes="all"``."""
     rows = _rows(axes)
@@ -40,7 +43,7 @@ def singular_values(robot: Any, q: Any, axes: str = "all", frame: str = "base") 
     return np.linalg.svd(j, compute_uv=False)
 
 
-def manipulability(robot: Any, q: Any, axes: str = "all") -> np.ndarray | float:
+def manipulability(robot: Robot, q: Any, axes: str = "all") -> np.ndarray | float:
     """Yoshikawa's manipulability measure (Yoshikawa 1985): the product of the singular values of the
     chosen Jacobian rows, i.e. ``sqrt(det(J J^T))`` when the rows are no more than n, and
     ``sqrt(det(J^T J))`` otherwise (a 4-joint arm with ``axes="all"``: the volume of the 4-D velocity
@@ -50,7 +53,7 @@ def manipulability(robot: Any, q: Any, axes: str = "all") -> np.ndarray | float:
     return float(w) if np.ndim(w) == 0 else w
 
 
-def condition_number(robot: Any, q: Any, axes: str = "all") -> np.ndarray | float:
+def condition_number(robot: Robot, q: Any, axes: str = "all") -> np.ndarray | float:
     """Ratio of the largest to the smallest singular value of the chosen Jacobian rows (inf at a
     singularity). A float, or (N,) for a batch."""
     s = singular_values(robot, q, axes)

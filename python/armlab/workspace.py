@@ -30,13 +30,16 @@ This module imports no plotting library; the pictures are in :mod:`armlab.plot`.
 from __future__ import annotations
 
 import math
-from typing import Any, NamedTuple
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
 
 from armlab import _arrays
 from armlab import kinematics as _kin
 from armlab.errors import ArgumentError
+
+if TYPE_CHECKING:
+    from armlab.model.robot import Robot
 
 __all__ = [
     "PLANES",
@@ -180,7 +183,7 @@ def _count(value: Any, what: str, minimum: int = 1) -> int:
     return int(value)
 
 
-def _tool_positions(robot: Any, q: np.ndarray, world: bool) -> np.ndarray:
+def _tool_positions(robot: Robot, q: np.ndarray, world: bool) -> np.ndarray:
     """(N, 3) tool points of the rows of ``q`` (N, n), by chunks of batch FK."""
     out = np.empty((len(q), 3))
     for start in range(0, len(q), _CHUNK):
@@ -193,7 +196,7 @@ def _tool_positions(robot: Any, q: np.ndarray, world: bool) -> np.ndarray:
 
 
 def sample_workspace(
-    robot: Any,
+    robot: Robot,
     count: int = 100_000,
     seed: int | None = 0,
     *,
@@ -237,7 +240,7 @@ def _plane_axes(plane: str) -> tuple[int, int, int] | None:
     return PLANES[plane]
 
 
-def _axis_of_frame0(robot: Any, world: bool) -> tuple[np.ndarray, np.ndarray]:
+def _axis_of_frame0(robot: Robot, world: bool) -> tuple[np.ndarray, np.ndarray]:
     """Point on and direction of frame 0's z axis, in the samples' frame."""
     if world and robot is not None:
         return np.array(robot.base[:3, 3]), np.array(robot.base[:3, 2])
@@ -249,7 +252,7 @@ def plane_coordinates(
     plane: str = "xz",
     *,
     offset: float = 0.0,
-    robot: Any = None,
+    robot: Robot | None = None,
     world: bool = True,
 ) -> tuple[np.ndarray, np.ndarray]:
     """In-plane coordinates of points, and their signed distances from the plane.
@@ -313,7 +316,7 @@ def _close(mask: np.ndarray) -> np.ndarray:
 
 
 def _section_samples(
-    robot: Any,
+    robot: Robot,
     plane: str,
     offset: float,
     thickness: float,
@@ -372,7 +375,7 @@ def _section_samples(
 
 
 def workspace_section(
-    robot: Any = None,
+    robot: Robot | None = None,
     plane: str = "xz",
     *,
     offset: float = 0.0,
@@ -442,7 +445,7 @@ def workspace_section(
 # manipulability and singularities
 
 
-def _rows_sv(robot: Any, q: np.ndarray, axes: str) -> np.ndarray:
+def _rows_sv(robot: Robot, q: np.ndarray, axes: str) -> np.ndarray:
     """(N, k) singular values of the chosen Jacobian rows, largest first, by chunks."""
     out = []
     for start in range(0, len(q), _CHUNK):
@@ -454,7 +457,7 @@ def _rows_sv(robot: Any, q: np.ndarray, axes: str) -> np.ndarray:
     return np.concatenate(out)
 
 
-def _manipulability(robot: Any, q: np.ndarray, axes: str) -> np.ndarray:
+def _manipulability(robot: Robot, q: np.ndarray, axes: str) -> np.ndarray:
     """(N,) manipulability, by the same function as ``robot.manipulability`` (so values agree)."""
     out = [
         np.atleast_1d(_kin.manipulability(robot, q[s : s + _CHUNK], axes))
@@ -464,7 +467,7 @@ def _manipulability(robot: Any, q: np.ndarray, axes: str) -> np.ndarray:
 
 
 def manipulability_map(
-    robot: Any,
+    robot: Robot,
     plane: str = "rz",
     *,
     offset: float = 0.0,
@@ -545,7 +548,7 @@ def manipulability_map(
 
 
 def singular_configurations(
-    robot: Any,
+    robot: Robot,
     q: Any = None,
     *,
     count: int = 100_000,

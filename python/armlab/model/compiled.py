@@ -17,10 +17,13 @@ from __future__ import annotations
 
 import inspect
 from collections.abc import Callable
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from armlab import _core
 from armlab.errors import ModelError
+
+if TYPE_CHECKING:
+    from armlab.model.robot import Robot
 
 __all__ = ["CompiledMethod", "bind_compiled", "no_inertia_error"]
 
@@ -83,7 +86,7 @@ class CompiledMethod:
         return fn
 
 
-def bind_compiled(robot: Any) -> None:
+def bind_compiled(robot: Robot) -> None:
     """Binds the core's methods of ``robot`` (its ``_core``) as instance attributes: every
     :class:`CompiledMethod` of its class, the dynamics ones only when it has inertial parameters."""
     core = robot._core
