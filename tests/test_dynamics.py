@@ -26,6 +26,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import armlab
+from helpers.chains import MOSTLY_REVOLUTE, chains
 from helpers.dynamics import power, total_energy
 from oracles.dynamics_oracles import (
     MujocoDynamics,
@@ -50,46 +51,18 @@ def derivative(f, h=1e-3):
 
 @st.composite
 def inertial_chains(draw, max_joints=7, min_joints=1):
-    """A random DH chain (either convention, revolute and prismatic joints) with random masses,
-    centres of mass and inertias (principal moments B + C, A + C, A + B from second moments
-    A, B, C >= 0, so the triangle inequality holds, in random principal axes) and random gravity."""
-    n = draw(st.integers(min_joints, max_joints))
-    convention = draw(st.sampled_from(["modified", "standard"]))
-    f = st.floats(-1.0, 1.0)
-    ang = st.floats(-math.pi, math.pi)
-    rows, masses, coms, inertias = [], [], [], []
-    for _ in range(n):
-        jt = draw(st.sampled_from(["revolute", "revolute", "prismatic"]))
-        rows.append(
-            dict(
-                a=draw(f),
-                alpha=draw(ang),
-                d=draw(f) if jt == "revolute" else 0.0,
-                theta=draw(ang) if jt == "prismatic" else 0.0,
-                offset=draw(f),
-                type=jt,
-            )
+    """A random chain with masses, CoMs, inertias and gravity (:func:`helpers.chains.chains`, mostly
+    revolute joints) and a random generator for its states."""
+    robot = draw(
+        chains(
+            max_joints=max_joints,
+            min_joints=min_joints,
+            kinds=MOSTLY_REVOLUTE,
+            inertia=True,
+            gravity=True,
         )
-        masses.append(draw(st.floats(0.1, 10.0)))
-        coms.append([draw(st.floats(-0.5, 0.5)) for _ in range(3)])
-        a, b, c = (draw(st.floats(1e-3, 0.3)) for _ in range(3))
-        r = armlab.model.parts.pose_matrix((0, 0, 0), [draw(ang) for _ in range(3)])[:3, :3]
-        inertias.append(r @ np.diag([b + c, a + c, a + b]) @ r.T)
-    tool = armlab.model.parts.pose_matrix(
-        [draw(f) for _ in range(3)], [draw(ang) for _ in range(3)]
     )
-    gravity = [draw(st.floats(-10.0, 10.0)) for _ in range(3)]
-    robot = armlab.Robot.from_dh(
-        rows,
-        convention,
-        masses=masses,
-        coms=coms,
-        inertias=np.array(inertias),
-        tool=tool,
-        gravity_vector=gravity,
-    )
-    seed = draw(st.integers(0, 2**32 - 1))
-    return robot, np.random.default_rng(seed)
+    return robot, np.random.default_rng(draw(st.integers(0, 2**32 - 1)))
 
 
 CHAIN_SETTINGS = settings(

@@ -21,6 +21,7 @@ from typer.testing import CliRunner
 import armlab
 from armlab.cli import app
 from armlab.kinematics import rotation_log
+from helpers.chains import FIXED_LIMITS, MOSTLY_REVOLUTE, chains
 
 TOL = 1e-9
 SAME = 1e-6
@@ -449,37 +450,16 @@ def test_random_prrr_family_members(l3, d4, l5, d5, offsets, q, tool_rpy):
 
 
 @st.composite
-def chains(draw, max_joints=7, limited=None):
-    n = draw(st.integers(1, max_joints))
-    convention = draw(st.sampled_from(["modified", "standard"]))
-    f = st.floats(-1.0, 1.0)
-    ang = st.floats(-math.pi, math.pi)
-    rows, limits = [], []
-    for _ in range(n):
-        jt = draw(st.sampled_from(["revolute", "revolute", "prismatic"]))
-        rows.append(
-            dict(
-                a=draw(f),
-                alpha=draw(ang),
-                d=draw(f) if jt == "revolute" else 0.0,
-                theta=draw(ang) if jt == "prismatic" else 0.0,
-                offset=draw(f),
-                type=jt,
-            )
-        )
-        limits.append([-0.5, 0.5] if jt == "prismatic" else [-2.5, 2.5])
-    tool = armlab.model.parts.pose_matrix(
-        [draw(f) for _ in range(3)], [draw(ang) for _ in range(3)]
-    )
+def limited_chains(draw, max_joints=7, limited=None):
+    """A random kinematic chain, mostly revolute, with the fixed limits of
+    :data:`helpers.chains.FIXED_LIMITS` or (``limited`` False) none, and a q (n,) inside those limits
+    (a solution on a limit corner is a measure-zero case that projected LM can miss)."""
     limited = draw(st.booleans()) if limited is None else limited
-    robot = armlab.Robot.from_dh(
-        rows, convention, tool=tool, limits=np.array(limits) if limited else None
+    robot = draw(
+        chains(max_joints=max_joints, kinds=MOSTLY_REVOLUTE, limits="fixed" if limited else None)
     )
-    # Inside the limits (a solution on a limit corner is a measure-zero case that projected LM
-    # can miss).
-    u = np.array([draw(st.floats(0.02, 0.98)) for _ in range(n)])
-    lo = np.array([lim[0] for lim in limits])
-    hi = np.array([lim[1] for lim in limits])
+    lo, hi = np.array([FIXED_LIMITS[t] for t in robot.joint_types]).T
+    u = np.array([draw(st.floats(0.02, 0.98)) for _ in range(robot.n)])
     return robot, lo + (hi - lo) * u
 
 
@@ -500,7 +480,9 @@ def _well_conditioned(robot, q, task) -> bool:
 
 
 @settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(chains(), st.sampled_from(["pose", "position", "position+axis"]), st.integers(0, 1000))
+@given(
+    limited_chains(), st.sampled_from(["pose", "position", "position+axis"]), st.integers(0, 1000)
+)
 def test_numeric_ik_on_random_chains(chain, task, seed):
     robot, q = chain
     T = robot.fk(q)
@@ -522,7 +504,7 @@ def test_numeric_ik_on_random_chains(chain, task, seed):
 
 
 @settings(max_examples=60, deadline=None)
-@given(chains(limited=True), st.floats(0.05, 0.5), st.integers(0, 3))
+@given(limited_chains(limited=True), st.floats(0.05, 0.5), st.integers(0, 3))
 def test_numeric_ik_never_succeeds_when_the_target_moved_out_of_reach(chain, dist, axis):
     # Moving the target beyond the chain's total reach (every link length, offset and stroke
     # added up) makes it unreachable for certain.

@@ -35,6 +35,7 @@ from armlab.io.mjcf import to_mjcf, write_mjcf
 from armlab.io.urdf import load_urdf, to_urdf, write_urdf
 from armlab.model import design
 from armlab.model.parts import pose_matrix
+from helpers.chains import chains
 
 DATA = Path(__file__).parent / "data"
 SERIAL_ARM = DATA / "serial_arm.urdf"
@@ -90,72 +91,21 @@ def link_inertial_in_joint_frame(robot, i):
 # random chains with inertia (both DH conventions, prismatic and revolute, offsets, base, tool)
 
 
-def _zero_or_at_least(lo, hi, small=1e-3):
-    """0, or a float in [lo, hi] of magnitude >= small."""
-    return st.one_of(st.just(0.0), st.floats(lo, hi).filter(lambda x: abs(x) >= small))
-
-
-def _random_inertia(draw, mass, ang):
-    """A physical inertia: R diag(Sy + Sz, Sx + Sz, Sx + Sy) R^T from positive second moments S."""
-    s = [mass * draw(st.floats(0.01, 0.5)) for _ in range(3)]
-    rpy = [draw(ang) for _ in range(3)]
-    r = design.rpy_to_matrix(rpy)
-    return r @ np.diag([s[1] + s[2], s[0] + s[2], s[0] + s[1]]) @ r.T
-
-
 @st.composite
 def inertial_chains(draw, max_joints=6, clear_of_mujoco_snapping=False):
-    """A random chain with masses, CoMs and inertias, limits (finite or not), base, tool, gravity,
-    and a state q. ``clear_of_mujoco_snapping``: angles and CoM coordinates are 0 or at least 1e-3 in
-    magnitude (so are lengths). MuJoCo moves an inertial frame that lies within 1e-6 of its body frame onto it (see
-    armlab.io.mjcf), which changes the dynamics by up to ~1e-6 relative; the dynamics comparison
-    would then measure MuJoCo's shortcut, not the export."""
-    n = draw(st.integers(1, max_joints))
-    convention = draw(st.sampled_from(["modified", "standard"]))
-    f = st.floats(-1.0, 1.0)
-    ang = st.floats(-math.pi, math.pi)
-    if clear_of_mujoco_snapping:
-        f = _zero_or_at_least(-1.0, 1.0)
-        ang = _zero_or_at_least(-math.pi, math.pi)
-    com = _zero_or_at_least(-0.5, 0.5) if clear_of_mujoco_snapping else st.floats(-0.5, 0.5)
-    rows, limits, masses, coms, inertias = [], [], [], [], []
-    for _ in range(n):
-        jt = draw(st.sampled_from(["revolute", "prismatic"]))
-        rows.append(
-            dict(
-                a=draw(f),
-                alpha=draw(ang),
-                d=draw(f) if jt == "revolute" else 0.0,
-                theta=draw(ang) if jt == "prismatic" else 0.0,
-                offset=draw(f),
-                type=jt,
-            )
+    """A random chain with masses, CoMs, inertias, limits (finite or not), base, tool and gravity
+    (:func:`helpers.chains.chains`), and a state q (n,)."""
+    robot = draw(
+        chains(
+            max_joints=max_joints,
+            inertia=True,
+            limits="random",
+            base=True,
+            gravity=True,
+            clear_of_mujoco_snapping=clear_of_mujoco_snapping,
         )
-        if draw(st.booleans()):
-            lo = draw(st.floats(-3.0, 0.0))
-            limits.append([lo, lo + draw(st.floats(0.1, 3.0))])
-        else:
-            limits.append([-math.inf, math.inf])
-        m = draw(st.floats(0.1, 10.0))
-        masses.append(m)
-        coms.append([draw(com) for _ in range(3)])
-        inertias.append(_random_inertia(draw, m, ang))
-    tool = pose_matrix([draw(f) for _ in range(3)], [draw(ang) for _ in range(3)])
-    base = pose_matrix([draw(f) for _ in range(3)], [draw(ang) for _ in range(3)])
-    gravity = [draw(st.floats(-10.0, 10.0)) for _ in range(3)]
-    robot = armlab.Robot.from_dh(
-        rows,
-        convention,
-        limits=limits,
-        masses=masses,
-        coms=coms,
-        inertias=inertias,
-        tool=tool,
-        base=base,
-        gravity_vector=gravity,
     )
-    q = np.array([draw(st.floats(-3.0, 3.0)) for _ in range(n)])
-    return robot, q
+    return robot, np.array([draw(st.floats(-3.0, 3.0)) for _ in range(robot.n)])
 
 
 CHAINS = settings(max_examples=100, deadline=None, suppress_health_check=[HealthCheck.too_slow])

@@ -16,6 +16,7 @@ from hypothesis import strategies as st
 
 import armlab
 from armlab.kinematics import pose_error, rotation_log
+from helpers.chains import chains
 
 DH_MODELS = [m for m in armlab.bundled_models() if armlab.load(m).dh is not None]
 
@@ -42,32 +43,9 @@ def fd_jacobian(robot, q, h=1e-6):
 
 @st.composite
 def dh_chains(draw, max_joints=7):
-    n = draw(st.integers(1, max_joints))
-    convention = draw(st.sampled_from(["modified", "standard"]))
-    f = st.floats(-1.0, 1.0)
-    ang = st.floats(-math.pi, math.pi)
-    rows = []
-    for _ in range(n):
-        jt = draw(st.sampled_from(["revolute", "prismatic"]))
-        rows.append(
-            dict(
-                a=draw(f),
-                alpha=draw(ang),
-                d=draw(f) if jt == "revolute" else 0.0,
-                theta=draw(ang) if jt == "prismatic" else 0.0,
-                offset=draw(f),
-                type=jt,
-            )
-        )
-    xyz = [draw(f) for _ in range(3)]
-    rpy = [draw(ang) for _ in range(3)]
-    tool = armlab.model.parts.pose_matrix(xyz, rpy)
-    q = np.array([draw(st.floats(-3.0, 3.0)) for _ in range(n)])
-    return armlab.Robot.from_dh(rows, convention, tool=tool), q
-
-
-# ----------------------------------------------------------------------------------------------------
-# identities and properties
+    """A random kinematic chain (:func:`helpers.chains.chains`) and a configuration q (n,)."""
+    robot = draw(chains(max_joints=max_joints))
+    return robot, np.array([draw(st.floats(-3.0, 3.0)) for _ in range(robot.n)])
 
 
 @settings(max_examples=200, deadline=None, suppress_health_check=[HealthCheck.too_slow])
