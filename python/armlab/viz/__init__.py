@@ -1,6 +1,13 @@
-"""Pictures (the ``plot`` extra: matplotlib): drawings of the robot, time and workspace figures, and
-animations. This package is the public face of the figures; callers use ``from armlab import viz``
-and ``viz.draw_robot(...)``, not the modules inside it.
+"""Pictures (the ``plot`` extra: matplotlib): drawings of the robot, time and workspace figures, the
+figures of studies, and animations. This package is the public face of the figures; callers use
+``from armlab import viz`` and ``viz.draw_robot(...)``, not the modules inside it.
+
+The modules, by concern: :mod:`~armlab.viz.robot` (the arm in 3D, its frames, a side view, saved
+pictures), :mod:`~armlab.viz.mesh` (the robot's triangles and stick figures, numbers only),
+:mod:`~armlab.viz.faces` (cutting and sorting faces for matplotlib's painter's order),
+:mod:`~armlab.viz.style` (palette, shading, the 3D axes, saving), :mod:`~armlab.viz.workspace`,
+:mod:`~armlab.viz.time` (figures over time of a trajectory), :mod:`~armlab.viz.study` (sweeps and
+tuning) and :mod:`~armlab.viz.animation`.
 
 >>> import armlab
 >>> from armlab import viz
@@ -10,6 +17,7 @@ and ``viz.draw_robot(...)``, not the modules inside it.
 from armlab.viz.animation import SUFFIXES, animate, frame_times, overlay_lines
 from armlab.viz.mesh import RobotMesh, robot_mesh
 from armlab.viz.robot import describe_q, draw_robot, draw_robot_side, plot_frames, save_robot_figure
+from armlab.viz.study import plot_sweep, plot_tuning
 from armlab.viz.style import BASE_COLOR, PALETTE, save_figure, shade
 from armlab.viz.time import plot_joint_responses, plot_tool_path, plot_trajectory
 from armlab.viz.workspace import plot_manipulability_map, plot_workspace
@@ -28,8 +36,10 @@ __all__ = [
     "plot_frames",
     "plot_joint_responses",
     "plot_manipulability_map",
+    "plot_sweep",
     "plot_tool_path",
     "plot_trajectory",
+    "plot_tuning",
     "plot_workspace",
     "robot_mesh",
     "save_figure",

@@ -174,6 +174,20 @@ def _add_arm_faces(
         ax.add_collection3d(poly)
 
 
+def _add_legend(ax: Any, handles: list[Any], loc: str, title: str) -> None:
+    """A framed legend that stays when another legend is added to the axes."""
+    leg = ax.legend(
+        handles=handles,
+        loc=loc,
+        fontsize=8,
+        title=title,
+        title_fontsize=8,
+        frameon=True,
+        framealpha=0.9,
+    )
+    ax.add_artist(leg)
+
+
 def _link_legend(ax: Any, robot: Any, mesh: RobotMesh, rgb_of: list[np.ndarray]) -> None:
     """A legend of the bodies drawn, in their colours (upper left)."""
     names = body_names(robot)
@@ -182,16 +196,7 @@ def _link_legend(ax: Any, robot: Any, mesh: RobotMesh, rgb_of: list[np.ndarray])
         for b in sorted(set(mesh.link.tolist()))
     ]
     if handles:
-        leg = ax.legend(
-            handles=handles,
-            loc="upper left",
-            fontsize=8,
-            title="links",
-            title_fontsize=8,
-            frameon=True,
-            framealpha=0.9,
-        )
-        ax.add_artist(leg)
+        _add_legend(ax, handles, "upper left", "links")
 
 
 def draw_robot(
@@ -325,16 +330,7 @@ def _frames_legend(ax: Any, robot: Any) -> None:
         Line2D([], [], color=c, linewidth=2.2, label=f"{a} axis")
         for a, c in zip("xyz", AXIS_COLORS)
     ]
-    leg = ax.legend(
-        handles=handles,
-        loc="upper right",
-        fontsize=8,
-        title=title,
-        title_fontsize=8,
-        frameon=True,
-        framealpha=0.9,
-    )
-    ax.add_artist(leg)
+    _add_legend(ax, handles, "upper right", title)
 
 
 def plot_frames(

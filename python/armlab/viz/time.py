@@ -133,8 +133,9 @@ def plot_trajectory(
 def plot_tool_path(
     traj: Any, path: Any = None, *, every: int | None = None, title: str | None = None
 ) -> Figure:
-    """The tool point's path in 3D (world frame), coloured by time, over the arm drawn at its first
-    (faint) and last pose. Saved to ``path`` when given."""
+    """The tool point's path in 3D (world frame, m), coloured by time, over the arm drawn at its
+    first (faint) and last pose. ``every``: draw every k-th sample of the path (default: about
+    1,500 points in all). Saved to ``path`` when given."""
     robot = traj.robot
     fig, ax = new_3d_axes((7.0, 7.0))
     draw_robot(robot, traj.q[0], ax=ax, alpha=0.25, legend=False)

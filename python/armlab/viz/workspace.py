@@ -468,16 +468,8 @@ def plot_manipulability_map(
         The Figure.
     """
     if mmap is None:
-        mmap = _ws.manipulability_map(
-            robot,
-            plane,
-            offset=offset,
-            thickness=thickness,
-            count=count,
-            seed=seed,
-            cell=cell,
-            axes=axes,
-        )
+        map_options = {"offset": offset, "thickness": thickness, "cell": cell, "axes": axes}
+        mmap = _ws.manipulability_map(robot, plane, count=count, seed=seed, **map_options)
     s = mmap.section
     world = s.frame == "world"
     fig, ax, extent = _map_figure(s)
