@@ -16,7 +16,7 @@ use numpy::{
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
-use crate::{guard, raise, shape_err, PyModel};
+use crate::{guard, shape_err, ArgumentError, PyModel, ShapeError};
 
 /// Adds this module's functions to `armlab._core`.
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -37,21 +37,17 @@ fn targets<'a>(t: &'a PyReadonlyArrayDyn<'_, f64>) -> PyResult<(&'a [f64], Optio
         [n, 4, 4] => Some(*n),
         _ => return Err(shape_err("T_target", "(4, 4) or (N, 4, 4)", &shape)),
     };
-    let s = t.as_slice().map_err(|_| {
-        raise(
-            "ShapeError",
-            "T_target: expected a C-contiguous array".into(),
-        )
-    })?;
+    let s = t
+        .as_slice()
+        .map_err(|_| ShapeError::new_err("T_target: expected a C-contiguous array"))?;
     Ok((s, rows))
 }
 
 fn solver_for(model: &PyModel, tol: (f64, f64), names: Vec<String>) -> PyResult<PrrrSolver> {
     let arm = PrrrArm::from_model(&model.model).map_err(|why| {
-        raise(
-            "ArgumentError",
-            format!("this arm has no closed-form IK (use the numeric solver): {why}"),
-        )
+        ArgumentError::new_err(format!(
+            "this arm has no closed-form IK (use the numeric solver): {why}"
+        ))
     })?;
     let mut s = PrrrSolver::new(arm);
     s.tol_position = tol.0;
@@ -168,10 +164,9 @@ fn ik_analytic_position<'py>(
         "theta3" => PositionConstraint::Theta3(value),
         "tilt" => PositionConstraint::Tilt(value),
         other => {
-            return Err(raise(
-                "ArgumentError",
-                format!("fix: expected \"theta4\", \"theta3\" or \"tilt\", got {other:?}"),
-            ))
+            return Err(ArgumentError::new_err(format!(
+                "fix: expected \"theta4\", \"theta3\" or \"tilt\", got {other:?}"
+            )))
         }
     };
     let solver = solver_for(m, (tol_position, 1.0), names)?;

@@ -8,7 +8,7 @@ use pyo3::prelude::*;
 
 use crate::arrays::{joint_values_held, run, Per};
 use crate::method::model_method;
-use crate::{parse_frame, raise, PyModel};
+use crate::{parse_frame, PyModel, ShapeError};
 
 model_method! {
     /// Tool pose T_0_P, the pose of the tool point's frame P in the base frame 0.
@@ -164,13 +164,10 @@ impl PyModel {
         let q = joint_values_held(py, q, n, "q")?;
         let qd = joint_values_held(py, qd, n, "qd")?;
         if q.rows != qd.rows {
-            return Err(raise(
-                "ShapeError",
-                format!(
-                    "q and qd: expected the same number of rows, got {:?} and {:?}",
-                    q.rows, qd.rows
-                ),
-            ));
+            return Err(ShapeError::new_err(format!(
+                "q and qd: expected the same number of rows, got {:?} and {:?}",
+                q.rows, qd.rows
+            )));
         }
         let (qs, qds) = (q.slice(), qd.slice());
         run(

@@ -30,13 +30,11 @@ mod method;
 mod simulate;
 
 pub(crate) use arrays::{fast_f64_array, pool};
-pub(crate) use errors::{guard, raise, shape_err, to_py_err};
+pub(crate) use errors::{guard, shape_err, to_py_err, ArgumentError, ModelError, ShapeError};
 
 fn se3_from(what: &str, m: &[f64]) -> PyResult<Se3> {
     Se3::from_row_major(m, 1e-9).ok_or_else(|| {
-        raise(
-            "ModelError",
-            format!("{what} is not a rigid transform: expected a rotation (orthonormal, det +1) and bottom row [0 0 0 1]"),
+        ModelError::new_err(format!("{what} is not a rigid transform: expected a rotation (orthonormal, det +1) and bottom row [0 0 0 1]"),
         )
     })
 }
@@ -45,10 +43,9 @@ pub(crate) fn parse_frame(frame: &str) -> PyResult<JacobianFrame> {
     match frame {
         "base" | "world" | "0" => Ok(JacobianFrame::Base),
         "tool" | "body" | "end" => Ok(JacobianFrame::Tool),
-        other => Err(raise(
-            "ArgumentError",
-            format!("frame: expected \"base\" or \"tool\", got {other:?}"),
-        )),
+        other => Err(ArgumentError::new_err(format!(
+            "frame: expected \"base\" or \"tool\", got {other:?}"
+        ))),
     }
 }
 
@@ -182,12 +179,9 @@ impl PyModel {
                 "revolute" => JointType::Revolute,
                 "prismatic" => JointType::Prismatic,
                 other => {
-                    return Err(raise(
-                        "ModelError",
-                        format!(
-                            "joint {i}: type must be \"revolute\" or \"prismatic\", got {other:?}"
-                        ),
-                    ))
+                    return Err(ModelError::new_err(format!(
+                        "joint {i}: type must be \"revolute\" or \"prismatic\", got {other:?}"
+                    )))
                 }
             };
             let m: Vec<f64> = pre

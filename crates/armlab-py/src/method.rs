@@ -72,9 +72,7 @@ macro_rules! model_method {
     // `many none`: one state only.
     (@one_state $name:ident, $rows:ident, $n:ident, none) => {
         if $rows.is_some() {
-            return Err($crate::errors::raise(
-                "ShapeError",
-                format!("{}: expected one state of shape ({},)", stringify!($name), $n),
+            return Err($crate::errors::ShapeError::new_err(format!("{}: expected one state of shape ({},)", stringify!($name), $n),
             ));
         }
     };

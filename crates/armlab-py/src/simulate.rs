@@ -15,7 +15,7 @@ use numpy::{PyArray1, PyArray2, PyArray3, PyArrayMethods, PyUntypedArrayMethods}
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyTuple};
 
-use crate::{fast_f64_array, guard, pool, raise, to_py_err, PyModel};
+use crate::{fast_f64_array, guard, pool, to_py_err, ArgumentError, PyModel, ShapeError};
 
 fn get<'py, T>(d: &Bound<'py, PyDict>, key: &str, what: &str) -> PyResult<T>
 where
@@ -25,9 +25,9 @@ where
     match d.get_item(key)? {
         Some(v) => v.extract::<T>().map_err(|e| {
             let e: PyErr = e.into();
-            raise("ArgumentError", format!("{what}.{key}: {e}"))
+            ArgumentError::new_err(format!("{what}.{key}: {e}"))
         }),
-        None => Err(raise("ArgumentError", format!("{what}: missing {key:?}"))),
+        None => Err(ArgumentError::new_err(format!("{what}: missing {key:?}"))),
     }
 }
 
@@ -37,10 +37,9 @@ fn derivative(d: &Bound<'_, PyDict>) -> PyResult<Derivative> {
         "error_rate" => Ok(Derivative::ErrorRate),
         "error_difference" => Ok(Derivative::ErrorDifference),
         "velocity" => Ok(Derivative::Velocity),
-        other => Err(raise(
-            "ArgumentError",
-            format!("derivative: unknown {other:?}"),
-        )),
+        other => Err(ArgumentError::new_err(format!(
+            "derivative: unknown {other:?}"
+        ))),
     }
 }
 
@@ -160,17 +159,16 @@ fn controller(spec: &Bound<'_, PyDict>, n: usize) -> PyResult<(Box<dyn Controlle
             return Ok((Box::new(PyLaw { law, n }), true));
         }
         other => {
-            return Err(raise(
-                "ArgumentError",
-                format!("controller: unknown kind {other:?}"),
-            ))
+            return Err(ArgumentError::new_err(format!(
+                "controller: unknown kind {other:?}"
+            )))
         }
     };
     if c.n() != n {
-        return Err(raise(
-            "ShapeError",
-            format!("controller: expected gains for {n} joints, got {}", c.n()),
-        ));
+        return Err(ShapeError::new_err(format!(
+            "controller: expected gains for {n} joints, got {}",
+            c.n()
+        )));
     }
     Ok((c, false))
 }
@@ -229,10 +227,9 @@ fn reference(spec: &Bound<'_, PyDict>) -> PyResult<Reference> {
             qdd: get(spec, "qdd", w)?,
         },
         other => {
-            return Err(raise(
-                "ArgumentError",
-                format!("reference: unknown kind {other:?}"),
-            ))
+            return Err(ArgumentError::new_err(format!(
+                "reference: unknown kind {other:?}"
+            )))
         }
     })
 }
@@ -252,10 +249,9 @@ fn options(d: &Bound<'_, PyDict>, n: usize) -> PyResult<SimOptions> {
             atol: get(d, "atol", w)?,
         },
         other => {
-            return Err(raise(
-                "ArgumentError",
-                format!("integrator: unknown {other:?}"),
-            ))
+            return Err(ArgumentError::new_err(format!(
+                "integrator: unknown {other:?}"
+            )))
         }
     };
     o.noise_q = get(d, "noise_q", w)?;
@@ -271,10 +267,9 @@ fn options(d: &Bound<'_, PyDict>, n: usize) -> PyResult<SimOptions> {
             damping: get(d, "stop_damping", w)?,
         },
         other => {
-            return Err(raise(
-                "ArgumentError",
-                format!("hard_stop: unknown {other:?}"),
-            ))
+            return Err(ArgumentError::new_err(format!(
+                "hard_stop: unknown {other:?}"
+            )))
         }
     };
     o.effort_limits = get(d, "effort_limits", w)?;
@@ -304,7 +299,7 @@ fn to_dict<'py>(py: Python<'py>, tr: Trajectory) -> PyResult<Bound<'py, PyDict>>
 
 fn vec_of(x: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<f64>> {
     x.extract::<Vec<f64>>()
-        .map_err(|e| raise("ShapeError", format!("{what}: {e}")))
+        .map_err(|e| ShapeError::new_err(format!("{what}: {e}")))
 }
 
 /// simulate(model, controller_spec, reference_spec, q0, qd0, options) -> dict of arrays.
@@ -388,17 +383,15 @@ fn simulate_batch<'py>(
     for item in jobs.iter() {
         let t = item
             .cast::<PyTuple>()
-            .map_err(|_| raise("ArgumentError", "jobs: expected tuples".into()))?;
+            .map_err(|_| ArgumentError::new_err("jobs: expected tuples"))?;
         let (c, is_py) = controller(t.get_item(0)?.cast::<PyDict>()?, n)?;
         any_python |= is_py;
         let mut options = o.clone();
         if t.len() > 4 {
-            options.seed = t.get_item(4)?.extract().map_err(|_| {
-                raise(
-                    "ArgumentError",
-                    "jobs: the seed must be an integer >= 0".into(),
-                )
-            })?;
+            options.seed = t
+                .get_item(4)?
+                .extract()
+                .map_err(|_| ArgumentError::new_err("jobs: the seed must be an integer >= 0"))?;
         }
         core_jobs.push(Job {
             controller: c,

@@ -8,7 +8,7 @@ use armlab_core::{Data, Model};
 use numpy::{PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 
-use crate::errors::{guard, raise};
+use crate::errors::{guard, ShapeError};
 use crate::PyModel;
 
 pub(crate) mod pool;
@@ -49,7 +49,7 @@ fn as_f64<'py>(
     f.bind(py)
         .call1((obj, what))?
         .cast_into::<PyArrayDyn<f64>>()
-        .map_err(|_| raise("ShapeError", format!("{what}: expected a float64 array")))
+        .map_err(|_| ShapeError::new_err(format!("{what}: expected a float64 array")))
 }
 
 /// Joint values for callers that read a single state (n,) only while holding the GIL and release it
@@ -116,34 +116,27 @@ fn joint_values_impl<'py>(
     let rows = match shape {
         [k] if *k == n => None,
         [k] => {
-            return Err(raise(
-                "ShapeError",
-                format!("{what}: expected {n} joint values, got {k}"),
-            ));
+            return Err(ShapeError::new_err(format!(
+                "{what}: expected {n} joint values, got {k}"
+            )));
         }
         [r, k] if *k == n => Some(*r),
         [_, _] => {
-            return Err(raise(
-                "ShapeError",
-                format!("{what}: expected shape (N, {n}), got {}", fmt_shape(shape)),
-            ));
+            return Err(ShapeError::new_err(format!(
+                "{what}: expected shape (N, {n}), got {}",
+                fmt_shape(shape)
+            )));
         }
         _ => {
-            return Err(raise(
-                "ShapeError",
-                format!(
-                    "{what}: expected shape ({n},) or (N, {n}), got {}",
-                    fmt_shape(shape)
-                ),
-            ));
+            return Err(ShapeError::new_err(format!(
+                "{what}: expected shape ({n},) or (N, {n}), got {}",
+                fmt_shape(shape)
+            )));
         }
     };
     let guard = if always_track || rows.is_some() {
         Some(arr.try_readonly().map_err(|_| {
-            raise(
-                "ShapeError",
-                format!("{what}: the array is being written elsewhere"),
-            )
+            ShapeError::new_err(format!("{what}: the array is being written elsewhere"))
         })?)
     } else {
         None
@@ -168,12 +161,9 @@ pub(crate) fn fill<'py>(
 ) -> PyResult<Bound<'py, PyAny>> {
     if let Some(obj) = out.filter(|o| !o.is_none()) {
         let mut rw = out_array(obj, shape, inputs)?;
-        let o = rw.as_slice_mut().map_err(|_| {
-            raise(
-                "ShapeError",
-                "out: expected a C-contiguous array".to_string(),
-            )
-        })?;
+        let o = rw
+            .as_slice_mut()
+            .map_err(|_| ShapeError::new_err("out: expected a C-contiguous array".to_string()))?;
         f(o)?;
         drop(rw);
         return Ok(obj.clone());
@@ -195,42 +185,32 @@ pub(crate) fn out_array<'py>(
     inputs: &[&[f64]],
 ) -> PyResult<numpy::PyReadwriteArrayDyn<'py, f64>> {
     let arr = obj.cast::<numpy::PyArrayDyn<f64>>().map_err(|_| {
-        raise(
-            "ShapeError",
-            format!(
-                "out: expected a float64 numpy array of shape {}",
-                fmt_shape(shape)
-            ),
-        )
+        ShapeError::new_err(format!(
+            "out: expected a float64 numpy array of shape {}",
+            fmt_shape(shape)
+        ))
     })?;
     if arr.shape() != shape || !arr.is_c_contiguous() {
-        return Err(raise(
-            "ShapeError",
-            format!(
-                "out: expected a C-contiguous float64 array of shape {}, got shape {}{}",
-                fmt_shape(shape),
-                fmt_shape(arr.shape()),
-                if arr.is_c_contiguous() {
-                    ""
-                } else {
-                    " (not C-contiguous)"
-                }
-            ),
-        ));
+        return Err(ShapeError::new_err(format!(
+            "out: expected a C-contiguous float64 array of shape {}, got shape {}{}",
+            fmt_shape(shape),
+            fmt_shape(arr.shape()),
+            if arr.is_c_contiguous() {
+                ""
+            } else {
+                " (not C-contiguous)"
+            }
+        )));
     }
     let rw = arr.try_readwrite().map_err(|_| {
-        raise(
-            "ShapeError",
+        ShapeError::new_err(
             "out: the array is not writeable, or is also being read (is it one of the inputs?)"
                 .to_string(),
         )
     })?;
-    let o = rw.as_slice().map_err(|_| {
-        raise(
-            "ShapeError",
-            "out: expected a C-contiguous array".to_string(),
-        )
-    })?;
+    let o = rw
+        .as_slice()
+        .map_err(|_| ShapeError::new_err("out: expected a C-contiguous array".to_string()))?;
     let (lo, hi) = (
         o.as_ptr() as usize,
         o.as_ptr() as usize + std::mem::size_of_val(o),
@@ -241,8 +221,7 @@ pub(crate) fn out_array<'py>(
             x.as_ptr() as usize + std::mem::size_of_val(*x),
         );
         if a < hi && lo < b {
-            return Err(raise(
-                "ShapeError",
+            return Err(ShapeError::new_err(
                 "out: the array shares memory with an input; pass a separate array".to_string(),
             ));
         }
@@ -273,15 +252,12 @@ pub(crate) fn rows_of(inputs: &[(&str, &JointValues<'_>)]) -> PyResult<Option<us
                 None => "a single state".to_string(),
                 Some(r) => format!("{r} rows"),
             };
-            return Err(raise(
-                "ShapeError",
-                format!(
-                    "{} and {what}: expected the same number of rows, got {} and {}",
-                    inputs[0].0,
-                    show(first),
-                    show(x.rows)
-                ),
-            ));
+            return Err(ShapeError::new_err(format!(
+                "{} and {what}: expected the same number of rows, got {} and {}",
+                inputs[0].0,
+                show(first),
+                show(x.rows)
+            )));
         }
     }
     Ok(first)
@@ -308,17 +284,13 @@ pub(crate) fn wrench<'py>(
             None => "(6,)".to_string(),
             Some(r) => format!("(6,) or ({r}, 6)"),
         };
-        return Err(raise(
-            "ShapeError",
-            format!("f_tool: expected shape {want} ([f; n] in N and N m), got {shape:?}"),
-        ));
+        return Err(ShapeError::new_err(format!(
+            "f_tool: expected shape {want} ([f; n] in N and N m), got {shape:?}"
+        )));
     }
-    let ro = arr.try_readonly().map_err(|_| {
-        raise(
-            "ShapeError",
-            "f_tool: the array is being written elsewhere".into(),
-        )
-    })?;
+    let ro = arr
+        .try_readonly()
+        .map_err(|_| ShapeError::new_err("f_tool: the array is being written elsewhere"))?;
     Ok(Some(ro))
 }
 
@@ -380,8 +352,7 @@ pub(crate) fn run<'py>(
     let nd = match rows {
         None if per.nd == 0 => {
             if out.is_some_and(|o| !o.is_none()) {
-                return Err(raise(
-                    "ShapeError",
+                return Err(ShapeError::new_err(
                     "out: not supported for a single state's scalar result".to_string(),
                 ));
             }
