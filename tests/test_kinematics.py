@@ -244,6 +244,29 @@ def test_unknown_jacobian_frame():
         robot.jacobian([0, 0, 0, 0], frame="wrist")
 
 
+def test_singular_values_take_the_jacobian_frames_only():
+    """Only frames 0 and the tool: a "world" Jacobian would have to include robot.base."""
+    robot = armlab.load("prrr")
+    q = robot.pose("home")
+    for frame in ("base", "tool"):
+        s = armlab.kinematics.singular_values(robot, q, frame=frame)
+        want = np.linalg.svd(robot.jacobian(q, frame), compute_uv=False)
+        np.testing.assert_array_equal(s, want)
+    with pytest.raises(armlab.ArgumentError, match="frame: expected one of"):
+        armlab.kinematics.singular_values(robot, q, frame="world")
+
+
+@pytest.mark.xfail(
+    reason="the core takes 'world' for 'base' (crates/armlab-py/src/lib.rs, the Jacobian frame "
+    "parser), without robot.base; asked to reject it there",
+    strict=False,
+)
+def test_jacobian_rejects_a_world_frame():
+    robot = armlab.load("prrr")
+    with pytest.raises(armlab.ArgumentError, match='expected "base" or "tool"'):
+        robot.jacobian([0, 0, 0, 0], frame="world")
+
+
 def test_check_limits_reports_joint_and_amount():
     robot = armlab.load("prrr")
     assert robot.check_limits(robot.pose("home")) == []

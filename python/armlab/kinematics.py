@@ -26,6 +26,9 @@ __all__ = [
 ]
 
 _AXES = {"all": slice(0, 6), "trans": slice(0, 3), "rot": slice(3, 6)}
+#: The frames a Jacobian is expressed in: frame 0's axes ("base") or the tool's ("tool"). There is
+#: no "world": frame 0 sits at ``robot.base`` in the world, which the core does not know.
+FRAMES = ("base", "tool")
 
 
 def _rows(axes: str) -> slice:
@@ -36,9 +39,12 @@ def _rows(axes: str) -> slice:
 
 
 def singular_values(robot: Robot, q: Any, axes: str = "all", frame: str = "base") -> np.ndarray:
-    """Singular values of the Jacobian rows chosen by ``axes``, largest first: (k,) with
-    k = min(rows, n), or (N, k) for a batch. Units mix m and rad when ``axes="all"``."""
+    """Singular values of the Jacobian rows chosen by ``axes`` of the Jacobian in ``frame`` (one
+    of :data:`FRAMES`), largest first: (k,) with k = min(rows, n), or (N, k) for a batch. Units mix
+    m and rad when ``axes="all"``."""
     rows = _rows(axes)
+    if frame not in FRAMES:
+        raise ArgumentError(f"frame: expected one of {FRAMES}, got {frame!r}")
     j = robot.jacobian(q, frame=frame)[..., rows, :]
     return np.linalg.svd(j, compute_uv=False)
 
