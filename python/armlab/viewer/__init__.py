@@ -32,6 +32,6 @@ Units are SI in the API; the sliders and readouts show degrees and millimetres w
 """
 
 from armlab.viewer.app import Viewer, view
-from armlab.viewer.server import DEFAULT_HOST, DEFAULT_PORT, host_warning, is_loopback
+from armlab.viewer.server import host_warning, is_loopback
 
-__all__ = ["Viewer", "view", "is_loopback", "host_warning", "DEFAULT_HOST", "DEFAULT_PORT"]
+__all__ = ["Viewer", "view", "is_loopback", "host_warning"]
