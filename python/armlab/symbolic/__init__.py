@@ -2,6 +2,12 @@
 
 - :mod:`armlab.symbolic.kinematics`: :class:`SymbolicChain`, forward kinematics and geometric
   Jacobians of DH chains, with LaTeX, Markdown and Python output.
+- :mod:`armlab.symbolic.dynamics`: :class:`~armlab.symbolic.dynamics.SymbolicDynamics`, the mass
+  matrix, Coriolis matrix and gravity torque by the Euler-Lagrange route, with the same outputs.
+- :mod:`armlab.symbolic.dh`: DH rows, joints, the tool transform and parameter paths as SymPy;
+  :mod:`armlab.symbolic.exact`: exact numbers from the model's floats (0.3 -> 3/10, -pi/2).
+- :mod:`armlab.symbolic.codegen`: the outputs both share: LaTeX with optional common
+  subexpressions, standalone numpy functions of q (and qd), parameter binding and ``lambdify``.
 - :mod:`armlab.symbolic.report`: the design report's printed PRRR expressions, transcribed for
   checking (see ``docs/report-errata.md``).
 

@@ -42,8 +42,6 @@ Example (the report's reduced model of the PRRR arm)::
 
 from __future__ import annotations
 
-import keyword
-import math
 import re
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
@@ -53,7 +51,10 @@ import numpy as np
 import sympy as sp
 
 from armlab.errors import ArgumentError, ModelError, ShapeError
-from armlab.symbolic.kinematics import SymbolicChain, _fresh_symbols, _number, _Printer
+from armlab.symbolic import codegen
+from armlab.symbolic.dh import parameter_symbol
+from armlab.symbolic.exact import number
+from armlab.symbolic.kinematics import SymbolicChain
 
 __all__ = ["SymbolicDynamics", "SymbolicLink"]
 
@@ -75,13 +76,9 @@ class SymbolicLink:
 
 def _value(value: Any, exact: bool, what: str) -> sp.Expr:
     """A user's value: a name (a real symbol), a SymPy expression or a number."""
-    if isinstance(value, str):
-        if not value.strip():
-            raise ArgumentError(f"symbols[{what!r}]: the symbol name is empty")
-        return sp.Symbol(value, real=True)
-    if isinstance(value, sp.Basic):
-        return value
-    return _number(value, "length", exact, what)
+    if isinstance(value, (str, sp.Basic)):
+        return parameter_symbol(value, what)
+    return number(value, "length", exact, what)
 
 
 def _vector(value: Any, exact: bool, what: str) -> list[sp.Expr]:
@@ -157,7 +154,7 @@ class SymbolicDynamics:
             self.locked[index] = (
                 value
                 if isinstance(value, sp.Basic)
-                else _number(value, "length", True, f"lock[{key!r}]")
+                else number(value, "length", True, f"lock[{key!r}]")
             )
         self.free = tuple(i for i in range(chain.n) if i not in self.locked)
         if not self.free:
@@ -208,15 +205,15 @@ class SymbolicDynamics:
         coms: list[list[sp.Expr]] = []
         tensors: list[sp.Matrix] = []
         for i, link in enumerate(robot.links):
-            masses.append(_number(float(link.mass), "length", exact, f"link[{i}].mass"))
-            coms.append([_number(float(c), "length", exact, f"link[{i}].com") for c in link.com])
+            masses.append(number(float(link.mass), "length", exact, f"link[{i}].mass"))
+            coms.append([number(float(c), "length", exact, f"link[{i}].com") for c in link.com])
             inertia = np.asarray(link.inertia, dtype=float)
             tensors.append(
                 sp.Matrix(
-                    [[_number(float(x), "length", exact, "I") for x in row] for row in inertia]
+                    [[number(float(x), "length", exact, "I") for x in row] for row in inertia]
                 )
             )
-        gravity = [_number(float(v), "length", exact, "gravity") for v in robot.gravity_vector]
+        gravity = [number(float(v), "length", exact, "gravity") for v in robot.gravity_vector]
         for path, value in inertial.items():
             if path == "gravity":
                 gravity = _vector(value, exact, path)
@@ -376,24 +373,19 @@ class SymbolicDynamics:
     # -- output ------------------------------------------------------------------------------------
 
     def _resolve(self, expr: Any) -> sp.ImmutableMatrix:
-        if isinstance(expr, str):
-            table: dict[str, Callable[[], Any]] = {
-                "mass_matrix": self.mass_matrix,
-                "M": self.mass_matrix,
-                "coriolis": self.coriolis,
-                "C": self.coriolis,
-                "gravity": self.gravity_torque,
-                "g": self.gravity_torque,
-                "bias": self.bias,
-                "kinetic_energy": self.kinetic_energy,
-                "potential_energy": self.potential_energy,
-            }
-            if expr not in table:
-                raise ArgumentError(f"expected a SymPy expression or one of {_NAMED}, got {expr!r}")
-            expr = table[expr]()
-        if isinstance(expr, sp.MatrixBase):
-            return sp.ImmutableMatrix(expr)
-        return sp.ImmutableMatrix([[sp.sympify(expr)]])
+        """An expression given as a Matrix, a scalar, or one of the names below."""
+        named: dict[str, Callable[[], Any]] = {
+            "mass_matrix": self.mass_matrix,
+            "M": self.mass_matrix,
+            "coriolis": self.coriolis,
+            "C": self.coriolis,
+            "gravity": self.gravity_torque,
+            "g": self.gravity_torque,
+            "bias": self.bias,
+            "kinetic_energy": self.kinetic_energy,
+            "potential_energy": self.potential_energy,
+        }
+        return sp.ImmutableMatrix(codegen.resolve(expr, named, _NAMED))
 
     def _latex_names(self) -> dict[sp.Symbol, str]:
         return {d: f"\\dot{{{sp.latex(q)}}}" for q, d in zip(self.q, self.qd, strict=True)}
@@ -416,22 +408,15 @@ class SymbolicDynamics:
         m = self._resolve(expr)
         names = self._latex_names()
         if not cse:
-            text = sp.latex(m, symbol_names=names)
-            return f"{name} = {text}" if name else text
+            return codegen.latex_equation(m, name, names)
         taken = m.free_symbols | set(self.q) | set(self.qd) | self.free_parameters
-        reps, reduced = sp.cse(m, symbols=_fresh_symbols("sigma", taken, 1))
-        lines = [
-            (f"{name} = " if name else "")
-            + sp.latex(sp.ImmutableMatrix(reduced[0]), symbol_names=names)
-        ]
-        lines += [f"{sp.latex(s)} = {sp.latex(e, symbol_names=names)}" for s, e in reps]
-        return " \\\\\n".join(lines)
+        return codegen.latex_with_cse(m, taken, name, names)
 
     def to_markdown(self, expr: Any = None, *, name: str | None = None, cse: bool = False) -> str:
         """Markdown with ``$$ ... $$`` display math of ``expr`` (as :meth:`to_latex`); with no
         ``expr``: M, C and g of the model with a heading and the locked joints."""
         if expr is not None:
-            return f"$$\n{self.to_latex(expr, name=name, cse=cse)}\n$$\n"
+            return codegen.display_math(self.to_latex(expr, name=name, cse=cse))
         names = ", ".join(f"${sp.latex(q)}$" for q in self.q)
         locks = ", ".join(
             f"${sp.latex(self.chain.q[i])} = {sp.latex(v)}$" for i, v in sorted(self.locked.items())
@@ -454,47 +439,8 @@ class SymbolicDynamics:
         ``expr`` (a name as in :meth:`to_latex`, or a matrix in the free ``q`` and ``qd``). ``q`` and
         ``qd`` have shape ``(m,)`` or ``(N, m)`` (m free joints); the result has the expression's
         shape or ``(N,) + shape``. Free parameters become keyword-only arguments."""
-        if not (name.isidentifier() and not keyword.iskeyword(name)):
-            raise ArgumentError(f"name: {name!r} is not a Python identifier")
-        m = self._resolve(expr)
-        params = sorted(m.free_symbols - set(self.q) - set(self.qd), key=str)
-        for s in params:
-            if not str(s).isidentifier() or keyword.iskeyword(str(s)) or str(s).startswith("_"):
-                raise ArgumentError(
-                    f"parameter {s} cannot be a keyword argument: bind it in lambdify"
-                )
-        rename = {}
-        for k, s in enumerate(self.q):
-            rename[s] = sp.Symbol(f"_q{k}", real=True)
-        for k, s in enumerate(self.qd):
-            rename[s] = sp.Symbol(f"_qd{k}", real=True)
-        m = m.xreplace(rename)
-        reps, reduced = sp.cse(m, symbols=_fresh_symbols("_x", m.free_symbols))
-        body = reduced[0]
-        printer = _Printer({"fully_qualified_modules": True})
-        k = len(self.q)
-        rows, cols = body.shape
-        sig = "q, qd=None" + ("" if not params else ", *, " + ", ".join(map(str, params)))
-        lines = [
-            f"def {name}({sig}):",
-            f'    """Generated by armlab.symbolic.dynamics: q, qd of shape ({k},) or (N, {k}) -> '
-            f'({rows}, {cols}) or (N, {rows}, {cols})."""',
-            "    _q = numpy.asarray(q, dtype=numpy.float64)",
-            "    _v = numpy.zeros_like(_q) if qd is None else numpy.asarray(qd, dtype=numpy.float64)",
-            f"    if _q.shape[-1:] != ({k},) or _v.shape != _q.shape or _q.ndim not in (1, 2):",
-            f'        raise ValueError(f"q, qd: expected shape ({k},) or (N, {k}), got {{_q.shape}}, '
-            '{_v.shape}")',
-        ]
-        lines += [f"    _q{i} = _q[..., {i}]" for i in range(k)]
-        lines += [f"    _qd{i} = _v[..., {i}]" for i in range(k)]
-        lines += [f"    {s} = {printer.doprint(e)}" for s, e in reps]
-        lines.append(f"    _out = numpy.zeros(_q.shape[:-1] + ({rows}, {cols}))")
-        for r in range(rows):
-            for c in range(cols):
-                if body[r, c] != 0:
-                    lines.append(f"    _out[..., {r}, {c}] = {printer.doprint(body[r, c])}")
-        lines.append("    return _out")
-        return "import numpy\n\n\n" + "\n".join(lines) + "\n"
+        codegen.check_function_name(name)
+        return codegen.q_qd_function_source(name, self._resolve(expr), self.q, self.qd)
 
     def lambdify(
         self, expr: Any, *, parameters: Mapping[str | sp.Symbol, float] | None = None
@@ -502,22 +448,12 @@ class SymbolicDynamics:
         """A numpy function ``f(q, qd=None)`` of ``expr`` (a name as in :meth:`to_latex` or a
         matrix), with every free parameter bound by ``parameters`` (by name or symbol). ``q``, ``qd``
         (m,) give the expression's shape, (N, m) give ``(N,) + shape``; scalars come out (1, 1)."""
-        m = self._resolve(expr)
-        bound = {}
-        candidates = m.free_symbols - set(self.q) - set(self.qd)
-        for key, value in (parameters or {}).items():
-            matches = [s for s in candidates if str(s) == str(key)]
-            if not matches and str(key) not in {str(s) for s in self.free_parameters}:
-                raise ArgumentError(f"parameters: {key!r} is not a parameter of this model")
-            x = float(value)
-            if not math.isfinite(x):
-                raise ArgumentError(f"parameters[{key!r}]: expected a finite number, got {x!r}")
-            for s in matches:
-                bound[s] = sp.Float(x)
-        m = m.xreplace(bound)
-        missing = sorted(map(str, m.free_symbols - set(self.q) - set(self.qd)))
-        if missing:
-            raise ArgumentError(f"parameters: give values for {missing}")
-        namespace: dict[str, Any] = {}
-        exec(compile(self.to_python(m, name="f"), "<armlab.symbolic.dynamics>", "exec"), namespace)
-        return namespace["f"]
+        m = codegen.bind_parameters(
+            self._resolve(expr),
+            parameters,
+            variables=(*self.q, *self.qd),
+            known=self.free_parameters,
+            what="model",
+        )
+        source = codegen.q_qd_function_source("f", m, self.q, self.qd)
+        return codegen.function_from_source(source, "f", "<armlab.symbolic.dynamics>")

@@ -35,263 +35,27 @@ Example::
 
 from __future__ import annotations
 
-import keyword
-import math
-import re
-from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
-from dataclasses import dataclass
-from fractions import Fraction
+from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
 import numpy as np
 import sympy as sp
-from sympy.printing.numpy import NumPyPrinter
 
 from armlab.errors import ArgumentError, ModelError, ShapeError
-
-__all__ = ["SymbolicChain", "SymbolicJoint", "dh_transform", "CONVENTIONS", "JOINT_TYPES"]
-
-CONVENTIONS = ("modified", "standard")
-JOINT_TYPES = ("revolute", "prismatic")
-
-# DH fields and the kind of number each one holds (for exact conversion).
-_DH_FIELDS = ("a", "alpha", "d", "theta", "offset")
-_TOOL_FIELDS = {"x": (0, 3), "y": (1, 3), "z": (2, 3)}
-_PATH_RE = re.compile(r"^joint\[(\d+)\]\.(a|alpha|d|theta|offset)$|^tool\.(x|y|z)$")
-
-# Largest denominator n of an angle k*pi/n recognised as exact (360: every half degree).
-_PI_DENOMINATOR = 360
-# Values within this distance of an exact candidate are replaced by it.
-_EXACT_TOL = 1e-12
-
-
-# --------------------------------------------------------------------------------------------------
-# exact numbers
-# --------------------------------------------------------------------------------------------------
-
-
-def _finite(value: Any, what: str) -> float:
-    try:
-        x = float(value)
-    except (TypeError, ValueError) as exc:
-        raise ModelError(f"{what}: expected a number or a SymPy expression, got {value!r}") from exc
-    if not math.isfinite(x):
-        raise ModelError(f"{what}: expected a finite number, got {x!r}")
-    return x
-
-
-def _exact_length(x: float) -> sp.Expr:
-    """The rational that ``repr(x)`` prints (0.3 -> 3/10): exact, and equal to x as a float."""
-    if x == 0.0:
-        return sp.Integer(0)
-    return sp.Rational(repr(x))
-
-
-def _exact_angle(x: float) -> sp.Expr:
-    """``k pi / n`` (n <= 360) if x is that to 1e-12 (-1.5707963... -> -pi/2), else x as a float."""
-    if x == 0.0:
-        return sp.Integer(0)
-    frac = Fraction(x / math.pi).limit_denominator(_PI_DENOMINATOR)
-    if abs(float(frac) * math.pi - x) <= _EXACT_TOL:
-        return sp.Rational(frac.numerator, frac.denominator) * sp.pi
-    return sp.Float(x)
-
-
-_UNIT_CANDIDATES = tuple(
-    (sign * float(value), sign * value)
-    for value in (
-        sp.Integer(0),
-        sp.Integer(1),
-        sp.Rational(1, 2),
-        sp.sqrt(2) / 2,
-        sp.sqrt(3) / 2,
-    )
-    for sign in (1, -1)
+from armlab.symbolic import codegen
+from armlab.symbolic.dh import (
+    CONVENTIONS,
+    DH_FIELDS,
+    JOINT_TYPES,
+    SymbolicJoint,
+    check_convention,
+    dh_transform,
+    joint_from_row,
+    parse_symbols,
+    tool_matrix,
 )
 
-
-def _exact_unit(x: float) -> sp.Expr:
-    """Rotation entries: 0, +-1, +-1/2, +-sqrt(2)/2, +-sqrt(3)/2 if x is one to 1e-12, else x."""
-    for approx, exact in _UNIT_CANDIDATES:
-        if abs(x - approx) <= _EXACT_TOL:
-            return exact
-    return sp.Float(x)
-
-
-def _number(value: Any, kind: str, exact: bool, what: str) -> sp.Expr:
-    """A DH or tool value as SymPy: SymPy input is kept, numbers are made exact if asked."""
-    if isinstance(value, sp.Basic):
-        return value
-    x = _finite(value, what)
-    if not exact:
-        return sp.Integer(0) if x == 0.0 else sp.Float(x)
-    if kind == "angle":
-        return _exact_angle(x)
-    if kind == "unit":
-        return _exact_unit(x)
-    return _exact_length(x)
-
-
-# --------------------------------------------------------------------------------------------------
-# DH rows
-# --------------------------------------------------------------------------------------------------
-
-
-def _name_of(value: Any) -> str:
-    """A convention or joint type (a string or an enum, "JointType.REVOLUTE" too), lower case."""
-    raw = getattr(value, "value", value)
-    if not isinstance(raw, str):
-        raw = getattr(value, "name", str(value))
-    return str(raw).strip().lower().rsplit(".", 1)[-1]
-
-
-def _joint_type(value: Any, what: str) -> str:
-    name = _name_of(value)
-    name = {"r": "revolute", "p": "prismatic"}.get(name, name)
-    if name not in JOINT_TYPES:
-        raise ModelError(f"{what}: expected joint type 'revolute' or 'prismatic', got {value!r}")
-    return name
-
-
-def _convention(value: Any) -> str:
-    name = _name_of(value)
-    if name not in CONVENTIONS:
-        raise ModelError(
-            f"convention: expected 'modified' or 'standard' (a DH table), got {value!r}; a "
-            "'general' chain has no DH table to derive from"
-        )
-    return name
-
-
-def _row_field(row: Any, key: str, index: int) -> Any:
-    """Field ``key`` of a DH row given as a mapping or an object; DH values default to 0."""
-    keys = (key, "type") if key == "joint_type" else (key,)
-    for k in keys:
-        if isinstance(row, Mapping):
-            if k in row:
-                return row[k]
-        elif hasattr(row, k):
-            return getattr(row, k)
-    if key == "joint_type":
-        raise ModelError(f"joint[{index}]: the DH row has no joint_type")
-    return 0.0
-
-
-def dh_transform(convention: str, a: Any, alpha: Any, d: Any, theta: Any) -> sp.Matrix:
-    """The 4 x 4 homogeneous transform ``T_{i-1,i}`` of one DH row (lengths in m, angles in rad).
-
-    ``modified`` (Craig eq. 3.6): ``RotX(alpha) TransX(a) RotZ(theta) TransZ(d)``, with
-    ``alpha = alpha_{i-1}``, ``a = a_{i-1}``.
-    ``standard`` (Spong eq. 3.10): ``RotZ(theta) TransZ(d) TransX(a) RotX(alpha)``.
-    """
-    convention = _convention(convention)
-    ct, st = sp.cos(theta), sp.sin(theta)
-    ca, sa = sp.cos(alpha), sp.sin(alpha)
-    if convention == "modified":
-        # Craig eq. 3.6, multiplied out.
-        return sp.Matrix(
-            [
-                [ct, -st, 0, a],
-                [st * ca, ct * ca, -sa, -sa * d],
-                [st * sa, ct * sa, ca, ca * d],
-                [0, 0, 0, 1],
-            ]
-        )
-    # Spong eq. 3.10, multiplied out.
-    return sp.Matrix(
-        [
-            [ct, -st * ca, st * sa, a * ct],
-            [st, ct * ca, -ct * sa, a * st],
-            [0, sa, ca, d],
-            [0, 0, 0, 1],
-        ]
-    )
-
-
-@dataclass(frozen=True)
-class SymbolicJoint:
-    """One joint of a :class:`SymbolicChain`: its DH row as SymPy expressions and its variable.
-
-    ``a``, ``d`` in m and ``alpha``, ``theta`` in rad as stored in the row (0 in the variable's
-    slot); ``offset`` is added to ``q``: ``theta = q + offset`` (revolute), ``d = q + offset``
-    (prismatic).
-    """
-
-    name: str
-    joint_type: str
-    q: sp.Symbol
-    a: sp.Expr
-    alpha: sp.Expr
-    d: sp.Expr
-    theta: sp.Expr
-    offset: sp.Expr
-
-    @property
-    def theta_total(self) -> sp.Expr:
-        """theta_i of the DH formula: ``q + offset`` for a revolute joint, else the row's theta."""
-        return self.q + self.offset if self.joint_type == "revolute" else self.theta
-
-    @property
-    def d_total(self) -> sp.Expr:
-        """d_i of the DH formula: ``q + offset`` for a prismatic joint, else the row's d."""
-        return self.q + self.offset if self.joint_type == "prismatic" else self.d
-
-
-def _symbol(value: Any, path: str) -> sp.Expr:
-    """A user's replacement for a parameter: a name (a real symbol) or a SymPy expression."""
-    if isinstance(value, str):
-        if not value.strip():
-            raise ArgumentError(f"symbols[{path!r}]: the symbol name is empty")
-        return sp.Symbol(value, real=True)
-    if isinstance(value, sp.Basic):
-        return value
-    raise ArgumentError(f"symbols[{path!r}]: expected a name or a SymPy expression, got {value!r}")
-
-
-def _parse_symbols(symbols: Mapping[str, Any] | None, n: int) -> dict[str, sp.Expr]:
-    """Check the keys of ``symbols`` (``joint[i].a`` ... ``tool.z``, i from 0), build the values."""
-    out: dict[str, sp.Expr] = {}
-    for path, value in (symbols or {}).items():
-        match = _PATH_RE.match(path)
-        if match is None:
-            raise ArgumentError(
-                f"symbols: unknown parameter path {path!r}; expected 'joint[i].a', "
-                "'joint[i].alpha', 'joint[i].d', 'joint[i].theta', 'joint[i].offset' (i from 0) or "
-                "'tool.x', 'tool.y', 'tool.z'"
-            )
-        if match.group(1) is not None and int(match.group(1)) >= n:
-            raise ArgumentError(
-                f"symbols: {path!r} names joint {match.group(1)} of a {n}-joint chain"
-            )
-        out[path] = _symbol(value, path)
-    return out
-
-
-# --------------------------------------------------------------------------------------------------
-# the chain
-# --------------------------------------------------------------------------------------------------
-
-
-def _fresh_symbols(prefix: str, taken: Iterable[sp.Symbol], start: int = 0) -> Iterator[sp.Symbol]:
-    """Symbols ``prefix0, prefix1, ...`` that do not clash with the names in ``taken``."""
-    names = {str(s) for s in taken}
-    i = start
-    while True:
-        name = f"{prefix}{i}"
-        if name not in names:
-            yield sp.Symbol(name, real=True)
-        i += 1
-
-
-class _Printer(NumPyPrinter):
-    """numpy code; floats printed with all their digits (repr), not SymPy's 15."""
-
-    def _print_Float(self, expr: sp.Float) -> str:
-        return repr(float(expr))
-
-
-def _identifier(name: str) -> str | None:
-    return name if name.isidentifier() and not keyword.iskeyword(name) else None
+__all__ = ["SymbolicChain", "SymbolicJoint", "dh_transform", "CONVENTIONS", "JOINT_TYPES"]
 
 
 class SymbolicChain:
@@ -319,7 +83,7 @@ class SymbolicChain:
         parameters: Mapping[str, sp.Expr] | None = None,
         simplify: bool = True,
     ) -> None:
-        self.convention = _convention(convention)
+        self.convention = check_convention(convention)
         self.joints = tuple(joints)
         self.n = len(self.joints)
         if self.n == 0:
@@ -333,11 +97,7 @@ class SymbolicChain:
                 f"tool: expected a (4, 4) transform T_n_P, got shape {self.tool.shape}"
             )
         self.parameters = dict(parameters or {})
-        model_symbols = set(self.tool.free_symbols)
-        for j in self.joints:
-            for key in _DH_FIELDS:
-                model_symbols |= getattr(j, key).free_symbols
-        clash = {str(s) for s in model_symbols} & {str(s) for s in self.q}
+        clash = {str(s) for s in self._model_symbols()} & {str(s) for s in self.q}
         if clash:
             raise ModelError(
                 f"the parameter symbols {sorted(clash)} have the names of joint variables"
@@ -380,7 +140,7 @@ class SymbolicChain:
                 values stay floats. With ``exact=False`` every number stays a float.
             simplify: pass results through ``trigsimp``.
         """
-        convention = _convention(convention)
+        convention = check_convention(convention)
         n = len(rows)
         if joint_names is None:
             joint_names = [f"q{i + 1}" for i in range(n)]
@@ -389,40 +149,13 @@ class SymbolicChain:
             raise ModelError(f"joint_names: expected {n} names, got {len(joint_names)}")
         if len(set(joint_names)) != n:
             raise ModelError(f"joint_names: names must be distinct, got {joint_names}")
-        replaced = _parse_symbols(symbols, n)
-
-        joints = []
-        for i, (row, name) in enumerate(zip(rows, joint_names, strict=True)):
-            joint_type = _joint_type(_row_field(row, "joint_type", i), f"joint[{i}].joint_type")
-            variable = "theta" if joint_type == "revolute" else "d"
-            values: dict[str, sp.Expr] = {}
-            for key in _DH_FIELDS:
-                path = f"joint[{i}].{key}"
-                raw = _row_field(row, key, i)
-                is_angle = key in ("alpha", "theta") or (
-                    key == "offset" and joint_type == "revolute"
-                )
-                value = _number(raw, "angle" if is_angle else "length", exact, path)
-                if key == variable:
-                    if path in replaced:
-                        raise ArgumentError(
-                            f"symbols: {path!r} is the variable of {joint_type} joint {name!r}; "
-                            f"name joint[{i}].offset for a constant"
-                        )
-                    if value != 0:
-                        raise ModelError(
-                            f"{path}: the variable of {joint_type} joint {name!r} must be 0 in the "
-                            f"DH row (got {raw!r}); put a constant in offset"
-                        )
-                values[key] = replaced.get(path, value)
-            symbol = sp.Symbol(name, real=True)
-            joints.append(SymbolicJoint(name, joint_type, symbol, **values))
-
-        tool_matrix = cls._tool_matrix(tool, exact)
-        for axis, (r, c) in _TOOL_FIELDS.items():
-            if f"tool.{axis}" in replaced:
-                tool_matrix[r, c] = replaced[f"tool.{axis}"]
-        return cls(joints, convention, tool_matrix, parameters=replaced, simplify=simplify)
+        replaced = parse_symbols(symbols, n)
+        joints = [
+            joint_from_row(row, i, name, replaced, exact)
+            for i, (row, name) in enumerate(zip(rows, joint_names, strict=True))
+        ]
+        t_n_p = tool_matrix(tool, exact, replaced)
+        return cls(joints, convention, t_n_p, parameters=replaced, simplify=simplify)
 
     @classmethod
     def from_robot(
@@ -452,32 +185,6 @@ class SymbolicChain:
             simplify=simplify,
         )
 
-    @staticmethod
-    def _tool_matrix(tool: Any, exact: bool) -> sp.Matrix:
-        """T_n_P as a mutable SymPy Matrix; a numeric tool is checked to be a rigid transform."""
-        if tool is None:
-            return sp.eye(4)
-        if isinstance(tool, sp.MatrixBase):
-            if tool.shape != (4, 4):
-                raise ShapeError(f"tool: expected a (4, 4) transform T_n_P, got shape {tool.shape}")
-            return sp.Matrix(tool)
-        arr = np.asarray(tool, dtype=np.float64)
-        if arr.shape != (4, 4):
-            raise ShapeError(f"tool: expected a (4, 4) transform T_n_P, got shape {arr.shape}")
-        if not np.all(np.isfinite(arr)):
-            raise ShapeError("tool: the transform holds NaN or inf")
-        rot = arr[:3, :3]
-        if not np.allclose(arr[3], [0.0, 0.0, 0.0, 1.0], atol=1e-12, rtol=0.0) or not np.allclose(
-            rot.T @ rot, np.eye(3), atol=1e-9, rtol=0.0
-        ):
-            raise ModelError("tool: T_n_P is not a rigid transform (bottom row or rotation part)")
-        out = sp.eye(4)
-        for r in range(3):
-            for c in range(4):
-                kind = "unit" if c < 3 else "length"
-                out[r, c] = _number(arr[r, c], kind, exact, f"tool[{r}, {c}]")
-        return out
-
     # -- properties --------------------------------------------------------------------------------
 
     @property
@@ -491,11 +198,15 @@ class SymbolicChain:
     @property
     def free_parameters(self) -> set[sp.Symbol]:
         """Every symbol of the model other than the joint variables (the symbolic lengths, ...)."""
+        return self._model_symbols() - set(self.q)
+
+    def _model_symbols(self) -> set[sp.Symbol]:
+        """The free symbols of the tool transform and of every DH value."""
         free: set[sp.Symbol] = set(self.tool.free_symbols)
         for j in self.joints:
-            for key in _DH_FIELDS:
+            for key in DH_FIELDS:
                 free |= getattr(j, key).free_symbols
-        return free - set(self.q)
+        return free
 
     def __repr__(self) -> str:
         types = self.repr_types()
@@ -578,25 +289,21 @@ class SymbolicChain:
         self._cache[key] = jac
         return jac
 
-    # -- output helpers ----------------------------------------------------------------------------
+    # -- output ------------------------------------------------------------------------------------
 
     def _resolve(self, expr: Any) -> sp.MatrixBase:
         """An expression given as a Matrix, a scalar, or one of the names below."""
-        if isinstance(expr, str):
-            named: dict[str, Callable[[], sp.MatrixBase]] = {
-                "tool_transform": self.tool_transform,
-                "fk": self.tool_transform,
-                "jacobian": self.jacobian,
-                "jacobian_tool": lambda: self.jacobian("tool"),
-            }
-            if expr not in named:
-                raise ArgumentError(
-                    f"expected a SymPy expression or one of {sorted(named)}, got {expr!r}"
-                )
-            return named[expr]()
-        if isinstance(expr, sp.MatrixBase):
-            return expr
-        return sp.ImmutableMatrix([[sp.sympify(expr)]])
+        named: dict[str, Callable[[], sp.MatrixBase]] = {
+            "tool_transform": self.tool_transform,
+            "fk": self.tool_transform,
+            "jacobian": self.jacobian,
+            "jacobian_tool": lambda: self.jacobian("tool"),
+        }
+        return codegen.resolve(expr, named, sorted(named))
+
+    def _taken(self, m: sp.MatrixBase) -> set[sp.Symbol]:
+        """The symbols that new symbols for ``m`` must not be named as: its own and the model's."""
+        return set(m.free_symbols) | set(self.q) | self.free_parameters
 
     def cse(
         self, expr: Any, *, prefix: str = "x", start: int = 0
@@ -608,9 +315,7 @@ class SymbolicChain:
         ...``, avoiding the model's names.
         """
         m = self._resolve(expr)
-        taken = set(m.free_symbols) | set(self.q) | self.free_parameters
-        replacements, reduced = sp.cse(m, symbols=_fresh_symbols(prefix, taken, start))
-        return list(replacements), sp.ImmutableMatrix(reduced[0])
+        return codegen.cse_matrix(m, self._taken(m), prefix, start)
 
     def to_latex(self, expr: Any = None, *, name: str | None = None, cse: bool = False) -> str:
         """LaTeX of ``expr`` (a Matrix or a name as in :meth:`cse`), as ``name = ...`` if named.
@@ -621,40 +326,45 @@ class SymbolicChain:
         block.
         """
         if expr is None:
-            parts = [
-                self.to_latex(a, name=f"T_{{{i}{i + 1}}}")
-                for i, a in enumerate(self.joint_transforms())
-            ]
-            parts.append(self.to_latex(self.tool, name=f"T_{{{self.n}P}}"))
-            parts.append(self.to_latex(self.tool_transform(), name="T_{0P}"))
-            parts.append(self.to_latex(self.jacobian(), name="J"))
-            body = " \\\\\n".join(p.replace(" = ", " &= ", 1) for p in parts)
-            return "\\begin{aligned}\n" + body + "\n\\end{aligned}"
+            return self._latex_derivation()
         m = self._resolve(expr)
         if not cse:
-            text = sp.latex(m)
-            return f"{name} = {text}" if name else text
-        replacements, reduced = self.cse(m, prefix="sigma", start=1)
-        lines = [f"{name} = {sp.latex(reduced)}" if name else sp.latex(reduced)]
-        lines += [f"{sp.latex(s)} = {sp.latex(e)}" for s, e in replacements]
-        return " \\\\\n".join(lines)
+            return codegen.latex_equation(m, name)
+        return codegen.latex_with_cse(m, self._taken(m), name)
+
+    def _latex_derivation(self) -> str:
+        """Each ``T_{i-1,i}``, ``T_{nP}``, ``T_{0P}`` and ``J`` in one ``aligned`` block."""
+        parts = [
+            self.to_latex(a, name=f"T_{{{i}{i + 1}}}")
+            for i, a in enumerate(self.joint_transforms())
+        ]
+        parts.append(self.to_latex(self.tool, name=f"T_{{{self.n}P}}"))
+        parts.append(self.to_latex(self.tool_transform(), name="T_{0P}"))
+        parts.append(self.to_latex(self.jacobian(), name="J"))
+        body = " \\\\\n".join(p.replace(" = ", " &= ", 1) for p in parts)
+        return "\\begin{aligned}\n" + body + "\n\\end{aligned}"
 
     def to_markdown(self, expr: Any = None, *, name: str | None = None, cse: bool = False) -> str:
         """Markdown with ``$$ ... $$`` display math of ``expr`` (as :meth:`to_latex`).
 
         With no ``expr``: a page with the DH table, each ``T_{i-1,i}``, ``T_{0P}``, the Jacobians.
         """
-        if expr is not None:
-            m = self._resolve(expr)
-            if not cse:
-                return f"$$\n{self.to_latex(m, name=name)}\n$$\n"
-            replacements, reduced = self.cse(m, prefix="sigma", start=1)
-            out = f"$$\n{(name + ' = ') if name else ''}{sp.latex(reduced)}\n$$\n"
-            if replacements:
-                out += "\nwhere\n\n" + "".join(
-                    f"$$\n{sp.latex(s)} = {sp.latex(e)}\n$$\n" for s, e in replacements
-                )
-            return out
+        if expr is None:
+            return self._markdown_page()
+        m = self._resolve(expr)
+        if not cse:
+            return codegen.display_math(self.to_latex(m, name=name))
+        replacements, reduced = self.cse(m, prefix="sigma", start=1)
+        out = codegen.display_math(codegen.latex_equation(reduced, name))
+        if replacements:
+            out += "\nwhere\n\n" + "".join(
+                codegen.display_math(codegen.latex_equation(e, sp.latex(s)))
+                for s, e in replacements
+            )
+        return out
+
+    def _markdown_page(self) -> str:
+        """The DH table, each ``T_{i-1,i}``, ``T_{nP}``, ``T_{0P}`` and the Jacobians, in Markdown."""
         formula = {
             "modified": "T_{i-1,i} = R_x(\\alpha_{i-1}) D_x(a_{i-1}) R_z(\\theta_i) D_z(d_i)",
             "standard": "T_{i-1,i} = R_z(\\theta_i) D_z(d_i) D_x(a_i) R_x(\\alpha_i)",
@@ -697,57 +407,8 @@ class SymbolicChain:
         ``expr.shape`` or ``(N,) + expr.shape``, float64. Free parameters (symbolic lengths) become
         keyword-only arguments named after their symbols, which must then be Python identifiers.
         """
-        if not _identifier(name):
-            raise ArgumentError(f"name: {name!r} is not a Python identifier")
-        m = self._resolve(expr)
-        params = sorted(m.free_symbols - set(self.q), key=str)
-        for s in params:
-            if not _identifier(str(s)) or str(s).startswith("_") or str(s) in ("q", "numpy"):
-                raise ArgumentError(
-                    f"parameter {s} cannot be a keyword argument: bind it with "
-                    "lambdify(parameters=...) or choose another symbol name"
-                )
-        # Joint variables get their own name when it is a safe identifier, else _q<i>.
-        q_names = {}
-        used = {str(s) for s in params}
-        for i, s in enumerate(self.q):
-            ident = _identifier(str(s))
-            if ident is None or ident.startswith("_") or ident in used or ident == "numpy":
-                ident = f"_q{i}"
-            used.add(ident)
-            q_names[s] = ident
-        rename = {s: sp.Symbol(ident, real=True) for s, ident in q_names.items()}
-        m = m.xreplace(rename)
-
-        if cse:
-            replacements, reduced = sp.cse(m, symbols=_fresh_symbols("_x", m.free_symbols))
-            reduced_m = reduced[0]
-        else:
-            replacements, reduced_m = [], m
-        printer = _Printer({"fully_qualified_modules": True})
-        sig = "q" if not params else "q, *, " + ", ".join(str(s) for s in params)
-        rows, cols = reduced_m.shape
-        lines = [
-            f"def {name}({sig}):",
-            f'    """Generated by armlab.symbolic: q of shape ({self.n},) or (N, {self.n}) -> '
-            f'({rows}, {cols}) or (N, {rows}, {cols})."""',
-            "    _q = numpy.asarray(q, dtype=numpy.float64)",
-            f"    if _q.ndim not in (1, 2) or _q.shape[-1] != {self.n}:",
-            f'        raise ValueError(f"q: expected shape ({self.n},) or (N, {self.n}), '
-            'got {_q.shape}")',
-        ]
-        for i, s in enumerate(self.q):
-            lines.append(f"    {q_names[s]} = _q[..., {i}]")
-        for s, e in replacements:
-            lines.append(f"    {s} = {printer.doprint(e)}")
-        lines.append(f"    _out = numpy.zeros(_q.shape[:-1] + ({rows}, {cols}))")
-        for r in range(rows):
-            for c in range(cols):
-                entry = reduced_m[r, c]
-                if entry != 0:
-                    lines.append(f"    _out[..., {r}, {c}] = {printer.doprint(entry)}")
-        lines.append("    return _out")
-        return "import numpy\n\n\n" + "\n".join(lines) + "\n"
+        codegen.check_function_name(name)
+        return codegen.q_function_source(name, self._resolve(expr), self.q, cse=cse)
 
     def lambdify(
         self, expr: Any, *, parameters: Mapping[str | sp.Symbol, float] | None = None
@@ -758,38 +419,17 @@ class SymbolicChain:
 
         ``parameters`` binds every free parameter symbol (by name or symbol) to a value (m, rad).
         """
-        m = self._resolve(expr)
-        bound = {}
-        for key, value in (parameters or {}).items():
-            sym = key if isinstance(key, sp.Symbol) else sp.Symbol(str(key), real=True)
-            candidates = (self.free_parameters | m.free_symbols) - set(self.q)
-            matches = [s for s in candidates if str(s) == str(sym)]
-            if not matches:
-                raise ArgumentError(f"parameters: {key!r} is not a parameter of this chain")
-            x = float(value)
-            if not math.isfinite(x):
-                raise ArgumentError(f"parameters[{key!r}]: expected a finite number, got {x!r}")
-            for s in matches:
-                bound[s] = sp.Float(x)
-        m = m.xreplace(bound)
-        missing = sorted(map(str, m.free_symbols - set(self.q)))
-        if missing:
-            raise ArgumentError(f"parameters: give values for {missing}")
-        namespace: dict[str, Any] = {}
-        exec(compile(self.to_python(m, name="f"), "<armlab.symbolic>", "exec"), namespace)
-        raw = namespace["f"]
-        n = self.n
-
-        def evaluate(q: Any) -> np.ndarray:
-            arr = np.asarray(q, dtype=np.float64)
-            if arr.ndim not in (1, 2) or arr.shape[-1] != n:
-                raise ShapeError(f"q: expected shape ({n},) or (N, {n}), got {arr.shape}")
-            if not np.all(np.isfinite(arr)):
-                raise ShapeError("q: holds NaN or inf")
-            return raw(arr)
-
-        evaluate.__doc__ = f"Evaluate a {m.shape} expression of {self!r} at q."
-        return evaluate
+        m = codegen.bind_parameters(
+            self._resolve(expr),
+            parameters,
+            variables=self.q,
+            known=self.free_parameters,
+            what="chain",
+        )
+        source = codegen.q_function_source("f", m, self.q)
+        raw = codegen.function_from_source(source, "f", "<armlab.symbolic>")
+        doc = f"Evaluate a {m.shape} expression of {self!r} at q."
+        return codegen.checked_q_function(raw, self.n, doc)
 
     def fk_function(self, **parameters: float) -> Callable[[Any], np.ndarray]:
         """``lambdify(tool_transform())``: q (n,) or (N, n) -> T_0_P (4, 4) or (N, 4, 4)."""
