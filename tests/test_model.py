@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import inspect
 import math
 import textwrap
 
@@ -345,3 +346,42 @@ def test_step_experiment_is_read_validated_and_written_back(tmp_path):
         loads(
             MINIMAL + '[poses]\nhome = [0, 0]\n[experiment.step]\nstart = "hom"\nstep = [0.1, 0]\n'
         )
+
+
+COMPILED = (
+    "fk", "fk_all", "jacobian", "jacobian_dot_qd", "rnea", "mass_matrix", "coriolis", "gravity",
+    "bias", "forward_dynamics", "inverse_mass_matrix", "kinetic_energy", "potential_energy",
+)  # fmt: skip
+
+
+@pytest.mark.parametrize("name", COMPILED)
+def test_compiled_methods_have_one_docstring_the_cores(name):
+    """help(Robot.rnea) and help(robot.rnea) show the same text, the compiled core's; a robot calls
+    the core's bound method directly (no Python layer on the single-call path)."""
+    from armlab import _core
+
+    robot = armlab.load("prrr")
+    core_doc = getattr(_core.Model, name).__doc__
+    assert core_doc
+    assert getattr(armlab.Robot, name).__doc__ == core_doc
+    assert getattr(robot, name).__doc__ == core_doc
+    assert inspect.signature(getattr(armlab.Robot, name)) == inspect.signature(
+        getattr(_core.Model, name)
+    )
+    assert type(robot.__dict__[name]).__name__ == "builtin_function_or_method"
+    # the class attribute is callable with the robot first, like any method
+    q = robot.pose("home")
+    params = list(inspect.signature(getattr(_core.Model, name)).parameters.values())[1:]
+    args = (q,) * sum(
+        p.default is inspect.Parameter.empty and p.kind != p.KEYWORD_ONLY for p in params
+    )
+    want = getattr(robot, name)(*args)
+    np.testing.assert_array_equal(getattr(armlab.Robot, name)(robot, *args), want)
+
+
+def test_a_kinematics_only_robot_binds_no_dynamics():
+    robot = armlab.Robot.from_dh([(1.0, 0, 0, 0)], "standard", joint_types=["revolute"])
+    assert "fk" in robot.__dict__ and "rnea" not in robot.__dict__
+    assert robot.rnea.__doc__ == armlab.Robot.rnea.__doc__
+    with pytest.raises(armlab.ModelError, match="no inertial parameters"):
+        robot.rnea([0], [0], [0])
