@@ -494,6 +494,13 @@ _NOTICE_JS = """() => {
 }"""
 
 
+def _outside_overlays(page, shape) -> np.ndarray:
+    """The pixels outside the control panel and viser's notices (HTML over the 3D view)."""
+    return ~(
+        _rect_mask(shape, page.evaluate(_PANEL_JS)) | _rect_mask(shape, page.evaluate(_NOTICE_JS))
+    )
+
+
 def _changed(img_a: np.ndarray, img_b: np.ndarray, outside: np.ndarray) -> np.ndarray:
     """The pixels (outside the panel and notices) that differ between two screenshots."""
     return (np.abs(img_b - img_a).max(axis=2) > 40) & outside
@@ -553,10 +560,7 @@ def test_page_in_headless_chromium(viewer_mod, tmp_path):
                 h, w = img_a.shape[:2]
                 camera = camera()
                 assert (camera.image_width, camera.image_height) == (w, h)
-                outside = ~(
-                    _rect_mask((h, w), page.evaluate(_PANEL_JS))
-                    | _rect_mask((h, w), page.evaluate(_NOTICE_JS))
-                )
+                outside = _outside_overlays(page, (h, w))
                 mask_a = _arm_mask(robot, q_a, camera, (h, w))
                 assert _drawn(img_a, mask_a), "the arm is not drawn"
 
@@ -584,6 +588,7 @@ def test_page_in_headless_chromium(viewer_mod, tmp_path):
                 Image.fromarray(img_a.astype(np.uint8)).save(shots / "a.png")
                 Image.fromarray(img_b.astype(np.uint8)).save(shots / "b.png")
 
+                outside &= _outside_overlays(page, (h, w))  # a notice may have come since
                 diff = _changed(img_a, img_b, outside)
                 near_arm = _dilate(mask_a | mask_b, 6)
                 changed = int(diff.sum())
