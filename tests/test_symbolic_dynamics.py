@@ -292,3 +292,12 @@ def test_errors():
     with pytest.raises(armlab.ArgumentError, match="give values for"):
         dyn.lambdify("gravity")
     assert math.isfinite(dyn.lambdify("gravity", parameters={"m4": 1.0})(np.zeros(4))[0, 0])
+
+
+@pytest.mark.parametrize("name", ["q", "qd", "numpy"])
+def test_a_parameter_named_like_the_generated_code_s_own_names_is_refused(reduced, name):
+    """The generated function takes q and qd and calls numpy: a parameter of one of those names
+    could not be a keyword argument, so to_python says so instead of writing broken code."""
+    expr = sp.Matrix([[sp.Symbol(name, real=True) * reduced.q[0]]])
+    with pytest.raises(armlab.ArgumentError, match="cannot be a keyword argument"):
+        reduced.to_python(expr)

@@ -235,7 +235,9 @@ def q_qd_function_source(
     variables ``q`` and rates ``qd``: ``q`` and ``qd`` (zeros if None) of the same shape ``(k,)`` or
     ``(N, k)`` give ``m.shape`` or ``(N,) + m.shape`` (a ValueError for other shapes). The other
     free symbols of ``m`` become keyword-only arguments (an ArgumentError if one cannot)."""
-    params = _keyword_parameters(m, (*q, *qd), reserved=(), hint="bind it in lambdify")
+    params = _keyword_parameters(
+        m, (*q, *qd), reserved=("q", "qd", "numpy"), hint="bind it in lambdify"
+    )
     rename = {s: sp.Symbol(f"_q{i}", real=True) for i, s in enumerate(q)}
     rename |= {s: sp.Symbol(f"_qd{i}", real=True) for i, s in enumerate(qd)}
     m = m.xreplace(rename)
