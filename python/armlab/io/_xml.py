@@ -48,7 +48,7 @@ def fmts(values: Any) -> str:
 
 
 def fmt_limit(x: float) -> str:
-    """A limit, with +-inf written as +-BIG (see the module docstring)."""
+    """A limit, with +-inf written as +-BIG (see armlab.io.urdf)."""
     if math.isinf(x):
         return fmt(math.copysign(BIG, x))
     return fmt(x)
@@ -82,7 +82,7 @@ def rotate_inertia(r: np.ndarray, inertia: np.ndarray) -> np.ndarray:
 
 @dataclasses.dataclass(frozen=True)
 class ChainBody:
-    """One moving body of an export, in its joint frame (see the module docstring).
+    """One moving body of an export, in its joint frame (see armlab.io.urdf).
 
     ``origin`` (4, 4): joint frame ``i`` at ``q_i = 0`` in joint frame ``i-1`` (frame 0 for ``i = 1``),
     offset included; ``post`` (4, 4): link frame ``i`` in joint frame ``i``; ``com`` (3,) m and

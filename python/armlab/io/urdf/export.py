@@ -56,7 +56,7 @@ class _Meshes:
         elif kind == "sphere":
             ET.SubElement(g, "sphere", radius=fmt(d["radius"]))
         elif self.directory is None:
-            # No mesh directory: the outer envelope (documented in the module docstring).
+            # No mesh directory: the outer envelope (documented in armlab.io.urdf).
             if kind == "tube":
                 ET.SubElement(g, "cylinder", radius=fmt(d["outer_radius"]), length=fmt(d["length"]))
             else:
@@ -155,7 +155,7 @@ def to_urdf(
     world: bool = True,
     segments: int = 48,
 ) -> str:
-    """The robot as URDF text (see the module docstring for the frames).
+    """The robot as URDF text (see :mod:`armlab.io.urdf` for the frames).
 
     ``mesh_dir``: a directory to write the tube and hollow-box meshes into (binary STL); they are
     referenced as ``mesh_prefix + file name``, by default the absolute path of ``mesh_dir``. Without

@@ -181,7 +181,7 @@ def _read_link(src: _Src, el: ET.Element, index: int) -> _ULink:
         shape = g[0]
         gw = f"{w}/geometry/{shape.tag}"
         if shape.tag == "mesh":
-            continue  # not an armlab shape: skipped (module docstring)
+            continue  # not an armlab shape: skipped (see armlab.io.urdf)
         if shape.tag not in _GEOMETRY:
             raise src.parse(
                 gw, f"unknown geometry <{shape.tag}>; expected box, cylinder, sphere or mesh"
