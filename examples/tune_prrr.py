@@ -28,7 +28,7 @@ matplotlib.use("Agg")  # files only, no window
 
 import armlab  # noqa: E402
 from armlab.study import Experiment, Perturbation, make_runner  # noqa: E402
-from armlab.viz.study import plot_sweep, plot_tuning  # noqa: E402
+from armlab.viz import plot_sweep, plot_tuning  # noqa: E402
 
 
 def main(argv: list[str] | None = None) -> dict:

@@ -21,7 +21,7 @@ from armlab.study import (
     read_table,
     workspace_volume,
 )
-from armlab.viz.study import plot_sweep
+from armlab.viz import plot_sweep
 
 FAST = Experiment(duration=0.3)
 

@@ -12,7 +12,7 @@ import pytest
 import armlab
 from armlab.study import DaskRunner, Experiment, Objective, chunks
 from armlab.study.metrics import trajectory_metrics
-from armlab.viz.study import plot_tuning
+from armlab.viz import plot_tuning
 
 FAST = Experiment(duration=0.5)
 

@@ -137,7 +137,7 @@ _NoPlot = Annotated[bool, typer.Option("--no-plot", help="Write no picture.")]
 def _draw_heat_maps(res: Any, picture: Path) -> Path | None:
     """The heat maps of the sweep ``res`` in ``picture``; a sweep that has nothing to map (no
     numeric parameter with two values) says so on stderr and gives no picture."""
-    from armlab.viz.study import plot_sweep
+    from armlab.viz import plot_sweep
 
     try:
         plot_sweep(res, picture)
@@ -188,7 +188,7 @@ def tune(
     """Tune controller gains on the step experiment with a real optimiser (differential evolution
     or CMA-ES), each generation simulated as one batch; prints the gains and metrics before and
     after, and plots the step responses side by side."""
-    from armlab.viz.study import plot_tuning
+    from armlab.viz import plot_tuning
 
     r = load_robot(robot)
     lo, hi = _range(search_range, "--range")

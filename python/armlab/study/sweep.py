@@ -22,7 +22,7 @@ Where each piece is defined:
   ``status``: ``ok``, ``diverged``, ``invalid``, ``error`` or ``lost`` (:mod:`armlab.study.chunks`);
 - where the points run, here or on a Dask cluster (:mod:`armlab.study.runners`); the results file,
   its journal and resuming (:mod:`armlab.study.table`). Heat maps of a sweep:
-  :func:`armlab.viz.study.plot_sweep`.
+  :func:`armlab.viz.plot_sweep`.
 
 Seeds: ``seed`` draws the random points, seeds the sensor noise (every point sees the same noise
 realisation: common random numbers, so that points differ only by their parameters) and the

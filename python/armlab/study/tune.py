@@ -36,7 +36,7 @@ objective.
 Reproducible: the same ``seed`` gives the same candidates, hence the same result, here or on a
 cluster (differential evolution draws from ``numpy.random.default_rng(seed)``; CMA-ES is seeded with
 ``seed + 1``, because ``cma`` reads 0 as "from the clock", and the global NumPy random state that
-``cma`` uses is restored afterwards). The figure of a result: :func:`armlab.viz.study.plot_tuning`.
+``cma`` uses is restored afterwards). The figure of a result: :func:`armlab.viz.plot_tuning`.
 """
 
 from __future__ import annotations
