@@ -1,5 +1,6 @@
 //! Scalar kernels of the hot paths: `(sin x, cos x)` for the joint transforms, for one state
-//! (`f64`) or several side by side (`crate::batch::lanes::F4`, through [`Real`]).
+//! (`f64`) or several side by side (`crate::batch::lanes::F4`, through [`Real`]); the solve with a
+//! Cholesky factor shared by the CRBA's forward dynamics and the numeric IK's damped step.
 //!
 //! Sources: W. J. Cody and W. Waite, *Software Manual for the Elementary Functions* (1980), ch. 8
 //! (the argument reduction by pi/2 in two parts); the minimax polynomials of fdlibm's `__kernel_sin`
@@ -102,6 +103,28 @@ pub(crate) fn sin_cos_reduced<T: Real>(x: T) -> (T, T) {
         sign * (even * sin + odd * cos),
         sign * (even * cos - odd * sin),
     )
+}
+
+/// Solves `L L^T x = b` in place for the Cholesky factor `L` of a symmetric positive definite
+/// matrix (lower triangle of `l`, n x n row-major; the upper one is not read): forward then
+/// backward substitution (Golub and Van Loan 2013, sec. 3.1 and 4.2).
+pub(crate) fn cholesky_solve_in_place(l: &[f64], n: usize, b: &mut [f64]) {
+    // L y = b.
+    for i in 0..n {
+        let mut s = b[i];
+        for k in 0..i {
+            s -= l[i * n + k] * b[k];
+        }
+        b[i] = s / l[i * n + i];
+    }
+    // L^T x = y.
+    for i in (0..n).rev() {
+        let mut s = b[i];
+        for k in i + 1..n {
+            s -= l[k * n + i] * b[k];
+        }
+        b[i] = s / l[i * n + i];
+    }
 }
 
 #[cfg(test)]

@@ -291,7 +291,7 @@ fn condition(m: &[f64], n: usize) -> f64 {
 fn rigid_rnea(model: &Model, q: &[f64], qd: &[f64], qdd: &[f64]) -> Vec<f64> {
     let mut d = Data::new(model);
     let mut tau = vec![0.0; model.n()];
-    dyn_::rnea_rigid(model, &mut d, q, qd, qdd, None, &mut tau).unwrap();
+    dyn_::rnea_with(model, &mut d, q, qd, qdd, None, &mut tau, false).unwrap();
     tau
 }
 
@@ -518,7 +518,7 @@ proptest! {
             let (q, qd, x) = (&qs[r.clone()], &qds[r.clone()], &xs[r.clone()]);
             dyn_::rnea(&model, &mut d, q, qd, x, None, &mut one).unwrap();
             prop_assert_eq!(&tau[r.clone()], &one[..]);
-            dyn_::rnea_rigid(&model, &mut d, q, qd, x, None, &mut one).unwrap();
+            dyn_::rnea_with(&model, &mut d, q, qd, x, None, &mut one, false).unwrap();
             prop_assert_eq!(&rigid[r.clone()], &one[..]);
             dyn_::gravity(&model, &mut d, q, &mut one).unwrap();
             prop_assert_eq!(&g[r.clone()], &one[..]);

@@ -46,11 +46,7 @@ model_method! {
     /// (3, 4)
     #[pyo3(signature = (q, qd, qdd, f_tool = None, *, friction = true, out = None))]
     fn rnea(q, qd, qdd) wrench f_tool options(friction: bool) -> |n| Per::vector(n);
-    one |m, d, o| if friction {
-        dy::rnea(m, d, q, qd, qdd, f_tool, o)
-    } else {
-        dy::rnea_rigid(m, d, q, qd, qdd, f_tool, o)
-    };
+    one |m, d, o| dy::rnea_with(m, d, q, qd, qdd, f_tool, o, friction);
     many |m, o| batch::rnea_batch_with(m, q, qd, qdd, f_tool, o, friction)
 }
 

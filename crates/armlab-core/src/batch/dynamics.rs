@@ -117,7 +117,7 @@ pub fn rnea_batch(
 
 /// RNEA of a batch: `qs`, `qds`, `qdds` of `N * n` values; `f_tool` none, 6 values (every state) or
 /// `N * 6`; `out` receives `N * n` torques; `drive` adds the joints' friction and rotor armature
-/// (as [`crate::dynamics::rnea()`]) or leaves the rigid-body torque alone (as [`crate::dynamics::rnea_rigid()`]).
+/// (as [`crate::dynamics::rnea()`]) or leaves the rigid-body torque alone (as [`crate::dynamics::rnea_with()`]).
 pub fn rnea_batch_with(
     model: &Model,
     qs: &[f64],

@@ -10,9 +10,11 @@ use crate::data::Data;
 use crate::error::{Error, Result};
 use crate::model::Model;
 
+use crate::math::cholesky_solve_in_place;
+
 use super::crba::crba_unchecked;
 use super::rnea::{add_drive, rnea_unchecked};
-use super::{check_inputs, check_out, check_result, check_wrench};
+use super::{check_call, check_inputs, check_out, check_result};
 
 /// `M(q)^-1` (n x n, row-major) into `out` (`n * n` values).
 pub fn inverse_mass_matrix(
@@ -38,10 +40,9 @@ pub fn forward_dynamics_crba(
     f_tool: Option<&[f64]>,
     qdd: &mut [f64],
 ) -> Result<()> {
-    check_inputs(model, data, &[("q", q), ("qd", qd), ("tau", tau)])?;
-    let w = check_wrench(f_tool)?;
     let n = model.n();
-    check_out("qdd", qdd, n)?;
+    let inputs = [("q", q), ("qd", qd), ("tau", tau)];
+    let w = check_call(model, data, &inputs, f_tool, ("qdd", qdd), n)?;
     // b = RNEA(q, qd, 0, f_tool) = C qd + g + tau_f(qd) - J^T f_tool; the right-hand side is tau - b.
     rnea_unchecked(model, data, q, Some(qd), None, w.as_ref(), qdd);
     add_drive(model, Some(qd), None, qdd);
@@ -49,7 +50,7 @@ pub fn forward_dynamics_crba(
         *x = t - *x;
     }
     factorise(model, data, q)?;
-    solve_in_place(&data.factor, n, qdd);
+    cholesky_solve_in_place(&data.factor, n, qdd);
     check_result("qdd", qdd)
 }
 
@@ -67,7 +68,7 @@ pub(crate) fn minv_unchecked(
     for k in 0..n {
         col.iter_mut().for_each(|x| *x = 0.0);
         col[k] = 1.0;
-        solve_in_place(&data.factor, n, &mut col);
+        cholesky_solve_in_place(&data.factor, n, &mut col);
         for (i, x) in col.iter().enumerate() {
             out[i * n + k] = *x;
         }
@@ -121,24 +122,4 @@ pub(crate) fn factorise(model: &Model, data: &mut Data, q: &[f64]) -> Result<()>
         }
     }
     Ok(())
-}
-
-/// Solves `L L^T x = b` in place (forward then backward substitution).
-fn solve_in_place(l: &[f64], n: usize, b: &mut [f64]) {
-    // L y = b.
-    for i in 0..n {
-        let mut s = b[i];
-        for k in 0..i {
-            s -= l[i * n + k] * b[k];
-        }
-        b[i] = s / l[i * n + i];
-    }
-    // L^T x = y.
-    for i in (0..n).rev() {
-        let mut s = b[i];
-        for k in i + 1..n {
-            s -= l[k * n + i] * b[k];
-        }
-        b[i] = s / l[i * n + i];
-    }
 }

@@ -32,7 +32,7 @@ pub use coriolis::coriolis_matrix;
 pub use crba::mass_matrix;
 pub use energy::{kinetic_energy, potential_energy};
 pub use minv::{forward_dynamics_crba, inverse_mass_matrix};
-pub use rnea::{bias, gravity, rnea, rnea_rigid};
+pub use rnea::{bias, gravity, rnea, rnea_with};
 
 use crate::data::Data;
 use crate::error::{all_finite, check_finite, check_len, len_error, Error, Result};
@@ -183,6 +183,23 @@ pub(crate) fn check_inputs(model: &Model, data: &Data, inputs: &[(&str, &[f64])]
         check_finite(what, x)?;
     }
     Ok(())
+}
+
+/// The checks of an entry point with joint-space `inputs`, an optional tool wrench and an output
+/// `out` of `len` values, in that order; returns the wrench.
+#[inline]
+pub(crate) fn check_call(
+    model: &Model,
+    data: &Data,
+    inputs: &[(&str, &[f64])],
+    f_tool: Option<&[f64]>,
+    (what, out): (&str, &[f64]),
+    len: usize,
+) -> Result<Option<Force>> {
+    check_inputs(model, data, inputs)?;
+    let w = check_wrench(f_tool)?;
+    check_out(what, out, len)?;
+    Ok(w)
 }
 
 /// Checks an optional tool wrench (6 finite values `[f; n]`).

@@ -31,7 +31,7 @@
 //! Spatial vectors are linear first as everywhere in armlab (`[v; ω]`, `[f; n]`; the book puts the
 //! angular part first): `v× = [ω× v×; 0 ω×]`, `v×* = -(v×)^T = [ω× 0; v× ω×]`. The joints are ideal
 //! here (no friction or rotor armature) and there are no external forces: compare with
-//! [`super::rnea_rigid`] and models with ideal drives.
+//! [`super::rnea_with`] (`drive = false`) and models with ideal drives.
 
 // The loops index by body number as the tables do (`for i = 1 to N_B`), not by iterator.
 #![allow(clippy::needless_range_loop)]

@@ -19,7 +19,7 @@
 //!
 //! The joints' drives (see [`crate::model::Drive`]) then add, per joint, the rotor's reflected
 //! inertia and the friction: `tau_i += armature_i qdd_i + tau_f,i(qd_i)`. [`rnea`] includes them;
-//! [`rnea_rigid`] gives the rigid-body torque alone.
+//! [`rnea_with`] with `drive = false` gives the rigid-body torque alone.
 //!
 //! Optimisations relative to the book-literal [`super::reference::rnea`]:
 //! - no 6x6 matrices: `X_i` is kept as a pose (R, p) and applied as `inv_act_motion` /
@@ -39,14 +39,14 @@ use crate::model::Model;
 use crate::spatial::{cross3, mat_tr_vec, Force, Motion};
 
 use super::{
-    add_subspace, carry_motion, check_inputs, check_out, check_result, check_wrench,
-    cross_subspace, gravity_acceleration, place_frames, project, tool_wrench_in_last_frame,
+    add_subspace, carry_motion, check_call, check_inputs, check_out, check_result, cross_subspace,
+    gravity_acceleration, place_frames, project, tool_wrench_in_last_frame,
 };
 
 /// Joint torques `tau = M(q) qdd + C(q, qd) qd + g(q) + tau_f(qd) - J^T f_tool` (N m or N per joint)
 /// into `tau` (`n` values), where `M` includes the rotors' reflected inertia (armature, on its
 /// diagonal) and `tau_f` is the joints' friction, opposing motion (see [`crate::model::Drive`]).
-/// For the rigid-body torque alone, without friction and armature, use [`rnea_rigid`].
+/// For the rigid-body torque alone, without friction and armature, use [`rnea_with`].
 ///
 /// `q`, `qd`, `qdd`: `n` values each (m or rad, per s, per s^2). `f_tool`: `[f; n]` (6 values, N and
 /// N m) applied by the environment to the tool point P, in base axes with the moment about P.
@@ -59,17 +59,15 @@ pub fn rnea(
     f_tool: Option<&[f64]>,
     tau: &mut [f64],
 ) -> Result<()> {
-    check_inputs(model, data, &[("q", q), ("qd", qd), ("qdd", qdd)])?;
-    let w = check_wrench(f_tool)?;
-    check_out("tau", tau, model.n())?;
-    rnea_unchecked(model, data, q, Some(qd), Some(qdd), w.as_ref(), tau);
-    add_drive(model, Some(qd), Some(qdd), tau);
-    check_result("tau", tau)
+    rnea_with(model, data, q, qd, qdd, f_tool, tau, true)
 }
 
-/// The rigid-body part of [`rnea`]: `tau = M_rb(q) qdd + C(q, qd) qd + g(q) - J^T f_tool`, without
-/// the joints' friction and rotor inertia. Same arguments as [`rnea`].
-pub fn rnea_rigid(
+/// [`rnea`] with the joints' drives (friction and rotor armature) included when `drive` is true,
+/// as [`rnea`] does, or left out for the rigid-body torque alone,
+/// `tau = M_rb(q) qdd + C(q, qd) qd + g(q) - J^T f_tool`. The other arguments are those of [`rnea`].
+#[allow(clippy::too_many_arguments)]
+#[inline]
+pub fn rnea_with(
     model: &Model,
     data: &mut Data,
     q: &[f64],
@@ -77,11 +75,20 @@ pub fn rnea_rigid(
     qdd: &[f64],
     f_tool: Option<&[f64]>,
     tau: &mut [f64],
+    drive: bool,
 ) -> Result<()> {
-    check_inputs(model, data, &[("q", q), ("qd", qd), ("qdd", qdd)])?;
-    let w = check_wrench(f_tool)?;
-    check_out("tau", tau, model.n())?;
+    let w = check_call(
+        model,
+        data,
+        &[("q", q), ("qd", qd), ("qdd", qdd)],
+        f_tool,
+        ("tau", tau),
+        model.n(),
+    )?;
     rnea_unchecked(model, data, q, Some(qd), Some(qdd), w.as_ref(), tau);
+    if drive {
+        add_drive(model, Some(qd), Some(qdd), tau);
+    }
     check_result("tau", tau)
 }
 

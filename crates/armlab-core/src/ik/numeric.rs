@@ -40,6 +40,7 @@ use crate::ik::{
     Candidate, IkResult, IkSolver, DEFAULT_TOL, DISTINCT_TOL,
 };
 use crate::kinematics::{self as kin, JacobianFrame};
+use crate::math::cholesky_solve_in_place;
 use crate::model::{JointType, Model};
 use crate::spatial::Se3;
 
@@ -738,21 +739,8 @@ fn cholesky_solve(a: &mut [f64], b: &[f64], x: &mut [f64], n: usize) -> bool {
             a[i * n + j] = s / d;
         }
     }
-    // L y = b, then L^T x = y.
-    for i in 0..n {
-        let mut s = b[i];
-        for k in 0..i {
-            s -= a[i * n + k] * x[k];
-        }
-        x[i] = s / a[i * n + i];
-    }
-    for i in (0..n).rev() {
-        let mut s = x[i];
-        for k in i + 1..n {
-            s -= a[k * n + i] * x[k];
-        }
-        x[i] = s / a[i * n + i];
-    }
+    x[..n].copy_from_slice(&b[..n]);
+    cholesky_solve_in_place(a, n, x);
     true
 }
 
