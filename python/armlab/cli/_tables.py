@@ -11,7 +11,7 @@ import numpy as np
 from rich.table import Table
 
 from armlab.cli._common import console
-from armlab.model.robot import rpy_of
+from armlab.model.parts import rpy_of
 
 __all__ = ["fmt", "matrix_table", "print_pose_line", "table"]
 
