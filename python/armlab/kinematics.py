@@ -1,8 +1,15 @@
-"""Kinematic analyses built on the core's forward kinematics and Jacobians: manipulability, singular
-values, condition number, and finite-difference helpers used by the tests.
+"""Kinematic analyses built on the core's Jacobians and poses: the Jacobian's singular values and
+condition number, the SO(3) logarithm and the pose error between two transforms.
 
-The fast paths (``Robot.fk``, ``Robot.jacobian``, ``Robot.fk_all``) live on :class:`armlab.Robot` and
-call the compiled core directly; the functions here take a robot and ``q`` of shape (n,) or (N, n).
+The fast paths (``Robot.fk``, ``Robot.jacobian``, ``Robot.fk_all``) and Yoshikawa's manipulability
+(``Robot.manipulability``, the product of the singular values here) live on :class:`armlab.Robot`;
+the functions here take a robot and ``q`` of shape (n,) or (N, n).
+
+>>> import armlab
+>>> from armlab.kinematics import singular_values
+>>> robot = armlab.load("prrr")
+>>> singular_values(robot, robot.pose("home"), axes="trans").shape
+(3,)
 """
 
 from __future__ import annotations
@@ -18,7 +25,6 @@ if TYPE_CHECKING:
     from armlab.model.robot import Robot
 
 __all__ = [
-    "manipulability",
     "singular_values",
     "condition_number",
     "pose_error",
@@ -47,16 +53,6 @@ def singular_values(robot: Robot, q: Any, axes: str = "all", frame: str = "base"
         raise ArgumentError(f"frame: expected one of {FRAMES}, got {frame!r}")
     j = robot.jacobian(q, frame=frame)[..., rows, :]
     return np.linalg.svd(j, compute_uv=False)
-
-
-def manipulability(robot: Robot, q: Any, axes: str = "all") -> np.ndarray | float:
-    """Yoshikawa's manipulability measure (Yoshikawa 1985): the product of the singular values of the
-    chosen Jacobian rows, i.e. ``sqrt(det(J J^T))`` when the rows are no more than n, and
-    ``sqrt(det(J^T J))`` otherwise (a 4-joint arm with ``axes="all"``: the volume of the 4-D velocity
-    ellipsoid). Zero exactly at a singularity. A float, or (N,) for a batch."""
-    s = singular_values(robot, q, axes)
-    w = np.prod(s, axis=-1)
-    return float(w) if np.ndim(w) == 0 else w
 
 
 def condition_number(robot: Robot, q: Any, axes: str = "all") -> np.ndarray | float:

@@ -460,7 +460,7 @@ def _rows_sv(robot: Robot, q: np.ndarray, axes: str) -> np.ndarray:
 def _manipulability(robot: Robot, q: np.ndarray, axes: str) -> np.ndarray:
     """(N,) manipulability, by the same function as ``robot.manipulability`` (so values agree)."""
     out = [
-        np.atleast_1d(_kin.manipulability(robot, q[s : s + _CHUNK], axes))
+        np.atleast_1d(robot.manipulability(q[s : s + _CHUNK], axes))
         for s in range(0, len(q), _CHUNK)
     ]
     return np.concatenate(out) if out else np.zeros(0)
@@ -494,7 +494,7 @@ def manipulability_map(
         plane, offset, thickness, count, seed, cell, world, samples, max_samples: as in
             :func:`workspace_section`.
         axes: Jacobian rows: ``"trans"`` (default: the tool point's linear velocity, (3, n)),
-            ``"rot"`` or ``"all"`` (see :func:`armlab.kinematics.manipulability`).
+            ``"rot"`` or ``"all"`` (see :meth:`Robot.manipulability <armlab.model.robot.Robot.manipulability>`).
         section: a :class:`Section` to use directly (its grid and samples).
 
     Returns:

@@ -22,6 +22,7 @@ import numpy as np
 
 from armlab import _arrays
 from armlab import ik as _ik
+from armlab import kinematics as _kinematics
 from armlab.errors import LimitError, ModelError, ShapeError, did_you_mean
 from armlab.ik import IkBatchResult, IkResult
 from armlab.model import convert as _convert
@@ -399,12 +400,13 @@ class Robot:
         return self.base @ self.fk(q)
 
     def manipulability(self, q: Any, axes: str = "all") -> np.ndarray | float:
-        """Yoshikawa's manipulability: the product of the singular values of the Jacobian rows chosen by
-        ``axes`` ("all", "trans" or "rot"); equals ``sqrt(det(J J^T))`` when the rows are at most n and
-        ``sqrt(det(J^T J))`` otherwise. A float, or (N,) for a batch."""
-        from armlab import kinematics
-
-        return kinematics.manipulability(self, q, axes)
+        """Yoshikawa's manipulability measure (Yoshikawa 1985): the product of the singular values of
+        the base Jacobian's rows chosen by ``axes`` ("all", "trans" or "rot"), i.e.
+        ``sqrt(det(J J^T))`` when the rows are no more than n and ``sqrt(det(J^T J))`` otherwise (a
+        4-joint arm with ``axes="all"``: the volume of the 4-D velocity ellipsoid). Zero exactly at a
+        singularity. ``q`` (n,) gives a float, a batch (N, n) an (N,) array."""
+        w = np.prod(_kinematics.singular_values(self, q, axes), axis=-1)
+        return float(w) if np.ndim(w) == 0 else w
 
     def check_limits(self, q: Any, *, tol: float = 0.0) -> list[str]:
         """The joints of ``q`` (n,) outside their limits, as messages naming the joint, the value and by

@@ -20,7 +20,6 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 
 from armlab import _arrays
-from armlab import kinematics as _kin
 from armlab import workspace as _ws
 from armlab.errors import ArgumentError
 from armlab.viz.robot import draw_robot, draw_robot_side
@@ -131,7 +130,7 @@ def _manipulability(robot: Any, q: np.ndarray) -> np.ndarray:
     """(N,) Yoshikawa's w of the tool point's velocity rows at the configurations q (N, n)."""
     if not len(q):
         return np.zeros(0)
-    return np.atleast_1d(_kin.manipulability(robot, q, "trans"))
+    return np.atleast_1d(robot.manipulability(q, "trans"))
 
 
 def _colour_values(robot: Any, color_by: str) -> Callable[[np.ndarray, np.ndarray], np.ndarray]:
