@@ -19,11 +19,8 @@ import armlab
 from armlab.model.compiled import CompiledMethod
 
 SKIPPED = {"armlab.cli.__main__": "runs the command line on import"}
-#: Modules whose examples fail today, in files of other parts of the package, with why.
-EXPECTED_FAILURES = {
-    # its example imports `from armlab import scenarios`; the module is armlab.sim.scenarios
-    "armlab.sim.scenarios": "the example imports scenarios from the package root",
-}
+#: Modules whose examples fail today, with why (none).
+EXPECTED_FAILURES: dict[str, str] = {}
 FLAGS = doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE
 
 

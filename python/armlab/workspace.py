@@ -24,7 +24,7 @@ frame 0 with ``world=False``) and the axis normal to them:
   along and turn about that axis (the PRRR arm), this is the (radius, height) side view of the whole
   workspace, and it wastes no samples.
 
-This module imports no plotting library; the pictures are in :mod:`armlab.plot`.
+This module imports no plotting library; the pictures are in :mod:`armlab.viz`.
 """
 
 from __future__ import annotations
@@ -92,7 +92,7 @@ class Section(NamedTuple):
         counts: (nu, nv) int, how many points fall in each cell.
         occupied: (nu, nv) bool, the reachable region on that grid: the cells holding points, after a
             morphological closing (one cell) that fills cells left empty only by sparse sampling. Its
-            boundary is the section's outline (``armlab.plot`` draws it as the 0.5 contour).
+            boundary is the section's outline (``armlab.viz`` draws it as the 0.5 contour).
         labels: axis labels of u and v, with units.
         frame: ``"world"`` or ``"base"``.
         drawn: how many joint samples were drawn to find the M points.

@@ -1,7 +1,7 @@
 """Ready-to-run scenarios: Cartesian straight lines through IK, and a pick-and-place task.
 
 >>> import armlab
->>> from armlab import scenarios
+>>> from armlab.sim import scenarios
 >>> run = scenarios.pick_and_place(armlab.load("prrr"), duration_scale=0.5)
 >>> [p.name for p in run.phases]
 ['approach', 'descend', 'grasp', 'lift', 'transfer', 'place', 'release', 'retreat']
