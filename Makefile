@@ -55,6 +55,7 @@ lint: build
 	$(BIN)/ruff check $(PY_DIRS)
 	$(BIN)/ruff format --check $(PY_DIRS)
 	$(BIN)/lint-imports --no-logo
+	$(BIN)/python tools/check_layout.py
 
 fmt: build
 	cargo fmt --all
