@@ -113,6 +113,9 @@ def test_step_metrics_of_a_known_second_order_response(slider):
 def test_rows_and_dict_name_the_joints_and_units(slider):
     t = np.linspace(0.0, 1.0, 101)
     m = armlab.step_metrics(_run(slider, t, np.minimum(t * 2, 1.0), np.ones_like(t)), t_step=0.0)
-    assert list(m.as_dict()) == ["x"] and set(m.as_dict()["x"]) >= {"rise_time", "overshoot_percent"}
+    assert list(m.as_dict()) == ["x"] and set(m.as_dict()["x"]) >= {
+        "rise_time",
+        "overshoot_percent",
+    }
     row = m.rows()[0]
     assert row[0] == "x" and row[1].endswith(" m") and row[6].endswith(" N")
