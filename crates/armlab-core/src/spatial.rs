@@ -306,48 +306,6 @@ pub struct Force {
 }
 
 impl Motion {
-    /// From the linear and angular parts.
-    #[inline]
-    pub fn new(v: Vec3, w: Vec3) -> Self {
-        Motion { v, w }
-    }
-
-    /// The zero twist.
-    #[inline]
-    pub fn zero() -> Self {
-        Motion::default()
-    }
-
-    /// Reads `[v; w]` from 6 values.
-    #[inline]
-    pub fn from_slice(x: &[f64]) -> Self {
-        Motion {
-            v: Vec3::new(x[0], x[1], x[2]),
-            w: Vec3::new(x[3], x[4], x[5]),
-        }
-    }
-
-    /// Writes `[v; w]` into `out` (6 values).
-    #[inline]
-    pub fn write(&self, out: &mut [f64]) {
-        out[..3].copy_from_slice(self.v.as_slice());
-        out[3..6].copy_from_slice(self.w.as_slice());
-    }
-
-    /// `[v; w]` as a 6-vector.
-    #[inline]
-    pub fn to_vec6(&self) -> Vec6 {
-        Vec6::new(
-            self.v[0], self.v[1], self.v[2], self.w[0], self.w[1], self.w[2],
-        )
-    }
-
-    /// From a 6-vector `[v; w]`.
-    #[inline]
-    pub fn from_vec6(x: &Vec6) -> Self {
-        Motion::from_slice(x.as_slice())
-    }
-
     /// The spatial cross product `self × m` of two motions (Featherstone 2008, sec. 2.9,
     /// reordered linear first): `[w × m.v + v × m.w; w × m.w]`.
     #[inline]
@@ -399,48 +357,6 @@ impl Motion {
 }
 
 impl Force {
-    /// From the force and the moment about the frame origin.
-    #[inline]
-    pub fn new(f: Vec3, n: Vec3) -> Self {
-        Force { f, n }
-    }
-
-    /// The zero wrench.
-    #[inline]
-    pub fn zero() -> Self {
-        Force::default()
-    }
-
-    /// Reads `[f; n]` from 6 values.
-    #[inline]
-    pub fn from_slice(x: &[f64]) -> Self {
-        Force {
-            f: Vec3::new(x[0], x[1], x[2]),
-            n: Vec3::new(x[3], x[4], x[5]),
-        }
-    }
-
-    /// Writes `[f; n]` into `out` (6 values).
-    #[inline]
-    pub fn write(&self, out: &mut [f64]) {
-        out[..3].copy_from_slice(self.f.as_slice());
-        out[3..6].copy_from_slice(self.n.as_slice());
-    }
-
-    /// `[f; n]` as a 6-vector.
-    #[inline]
-    pub fn to_vec6(&self) -> Vec6 {
-        Vec6::new(
-            self.f[0], self.f[1], self.f[2], self.n[0], self.n[1], self.n[2],
-        )
-    }
-
-    /// From a 6-vector `[f; n]`.
-    #[inline]
-    pub fn from_vec6(x: &Vec6) -> Self {
-        Force::from_slice(x.as_slice())
-    }
-
     /// The 6x6 matrix of `m -> m ×* self` (Echeandia and Wensing 2021, the operator written with a
     /// bar: `f ×̄ m = m ×* f`), linear-first blocks `[0, -[f]; -[f], -[n]]`. It is skew-symmetric.
     pub fn cross_bar_matrix(&self) -> Mat6 {
@@ -453,8 +369,53 @@ impl Force {
     }
 }
 
-macro_rules! spatial_ops {
-    ($t:ident, $a:ident, $b:ident) => {
+/// What motions and forces share: two 3-vector parts (`$a` linear, `$b` angular), built from them,
+/// from 6 values or a 6-vector and written back, and the operators of a vector space.
+macro_rules! spatial_vector {
+    ($t:ident, $a:ident, $b:ident, $what:literal) => {
+        impl $t {
+            #[doc = concat!("From the parts `", stringify!($a), "` and `", stringify!($b), "` (see the fields).")]
+            #[inline]
+            pub fn new($a: Vec3, $b: Vec3) -> Self {
+                $t { $a, $b }
+            }
+
+            #[doc = concat!("The zero ", $what, ".")]
+            #[inline]
+            pub fn zero() -> Self {
+                $t::default()
+            }
+
+            #[doc = concat!("Reads `[", stringify!($a), "; ", stringify!($b), "]` from 6 values.")]
+            #[inline]
+            pub fn from_slice(x: &[f64]) -> Self {
+                $t {
+                    $a: Vec3::new(x[0], x[1], x[2]),
+                    $b: Vec3::new(x[3], x[4], x[5]),
+                }
+            }
+
+            #[doc = concat!("Writes `[", stringify!($a), "; ", stringify!($b), "]` into `out` (6 values).")]
+            #[inline]
+            pub fn write(&self, out: &mut [f64]) {
+                out[..3].copy_from_slice(self.$a.as_slice());
+                out[3..6].copy_from_slice(self.$b.as_slice());
+            }
+
+            #[doc = concat!("`[", stringify!($a), "; ", stringify!($b), "]` as a 6-vector.")]
+            #[inline]
+            pub fn to_vec6(&self) -> Vec6 {
+                let (a, b) = (&self.$a, &self.$b);
+                Vec6::new(a[0], a[1], a[2], b[0], b[1], b[2])
+            }
+
+            #[doc = concat!("From a 6-vector `[", stringify!($a), "; ", stringify!($b), "]`.")]
+            #[inline]
+            pub fn from_vec6(x: &Vec6) -> Self {
+                $t::from_slice(x.as_slice())
+            }
+        }
+
         impl Add for $t {
             type Output = $t;
             #[inline]
@@ -511,8 +472,8 @@ macro_rules! spatial_ops {
         }
     };
 }
-spatial_ops!(Motion, v, w);
-spatial_ops!(Force, f, n);
+spatial_vector!(Motion, v, w, "twist");
+spatial_vector!(Force, f, n, "wrench");
 
 impl Se3 {
     /// A motion given in B coordinates, expressed in A (`self = T_A_B`): `w_A = R w`,
