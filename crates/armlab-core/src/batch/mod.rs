@@ -52,17 +52,14 @@ pub(crate) const DYNAMICS: Grain = Grain {
 /// that cover a batch of `count` states whose outputs are `stride` values each, in parallel for
 /// batches of `grain.serial_below` states or more; stops at the first error. Checks that `out`
 /// holds `count * stride` values.
-pub(crate) fn for_each_chunk<F>(
+pub(crate) fn for_each_chunk(
     model: &Model,
     count: usize,
     out: &mut [f64],
     stride: usize,
     grain: Grain,
-    f: F,
-) -> Result<()>
-where
-    F: Fn(&mut Data, usize, &mut [f64]) -> Result<()> + Sync,
-{
+    f: impl Fn(&mut Data, usize, &mut [f64]) -> Result<()> + Sync,
+) -> Result<()> {
     if out.len() != count * stride {
         return Err(len_error("out", out.len(), count * stride));
     }
@@ -78,17 +75,14 @@ where
 }
 
 /// [`for_each_chunk`] one row at a time: `f(data, row, out_row)`.
-pub(crate) fn for_each_row<F>(
+pub(crate) fn for_each_row(
     model: &Model,
     count: usize,
     out: &mut [f64],
     stride: usize,
     grain: Grain,
-    f: F,
-) -> Result<()>
-where
-    F: Fn(&mut Data, usize, &mut [f64]) -> Result<()> + Sync,
-{
+    f: impl Fn(&mut Data, usize, &mut [f64]) -> Result<()> + Sync,
+) -> Result<()> {
     for_each_chunk(model, count, out, stride, grain, |data, first, oc| {
         for (k, o) in oc.chunks_exact_mut(stride).enumerate() {
             f(data, first + k, o)?;
