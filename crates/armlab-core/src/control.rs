@@ -33,10 +33,6 @@ pub struct ControlInput<'a> {
 
 /// A joint-space controller.
 pub trait Controller: Send {
-    /// Number of joints it controls.
-    fn n(&self) -> usize;
-    /// Forgets internal state (integrators, previous errors) before a new run.
-    fn reset(&mut self);
     /// Writes the efforts for this sample into `tau` (n values).
     fn compute(
         &mut self,
@@ -45,6 +41,11 @@ pub trait Controller: Send {
         input: &ControlInput,
         tau: &mut [f64],
     ) -> Result<()>;
+    /// Number of joints it controls.
+    fn n(&self) -> usize;
+    /// Forgets internal state (integrators, previous errors) before a new run; a law without
+    /// state keeps this default, which does nothing.
+    fn reset(&mut self) {}
     /// An independent copy (for batch rollouts, one per thread).
     fn boxed_clone(&self) -> Box<dyn Controller>;
     /// Tells the controller which efforts were really applied after saturation (for anti-windup).
@@ -135,13 +136,6 @@ fn pd_terms(
 }
 
 impl Controller for Pd {
-    fn n(&self) -> usize {
-        self.kp.len()
-    }
-    fn reset(&mut self) {
-        self.prev_error.fill(0.0);
-        self.started = false;
-    }
     fn compute(
         &mut self,
         _model: &Model,
@@ -160,6 +154,13 @@ impl Controller for Pd {
         );
         self.started = true;
         Ok(())
+    }
+    fn n(&self) -> usize {
+        self.kp.len()
+    }
+    fn reset(&mut self) {
+        self.prev_error.fill(0.0);
+        self.started = false;
     }
     fn boxed_clone(&self) -> Box<dyn Controller> {
         Box::new(self.clone())
@@ -206,14 +207,6 @@ impl Pid {
 }
 
 impl Controller for Pid {
-    fn n(&self) -> usize {
-        self.ki.len()
-    }
-    fn reset(&mut self) {
-        self.pd.reset();
-        self.integral.fill(0.0);
-        self.saturated_sign.fill(0.0);
-    }
     #[allow(clippy::needless_range_loop)] // several per-joint arrays in step
     fn compute(
         &mut self,
@@ -236,6 +229,14 @@ impl Controller for Pid {
             tau[i] += self.ki[i] * self.integral[i];
         }
         Ok(())
+    }
+    fn n(&self) -> usize {
+        self.ki.len()
+    }
+    fn reset(&mut self) {
+        self.pd.reset();
+        self.integral.fill(0.0);
+        self.saturated_sign.fill(0.0);
     }
     fn boxed_clone(&self) -> Box<dyn Controller> {
         Box::new(self.clone())
@@ -276,10 +277,6 @@ impl Feedforward {
 }
 
 impl Controller for Feedforward {
-    fn n(&self) -> usize {
-        self.n
-    }
-    fn reset(&mut self) {}
     fn compute(
         &mut self,
         _model: &Model,
@@ -290,6 +287,9 @@ impl Controller for Feedforward {
         let k = self.times.partition_point(|&x| x <= input.t).max(1) - 1;
         tau.copy_from_slice(&self.tau[k * self.n..(k + 1) * self.n]);
         Ok(())
+    }
+    fn n(&self) -> usize {
+        self.n
     }
     fn boxed_clone(&self) -> Box<dyn Controller> {
         Box::new(self.clone())
@@ -315,12 +315,6 @@ impl PdGravity {
 }
 
 impl Controller for PdGravity {
-    fn n(&self) -> usize {
-        self.g.len()
-    }
-    fn reset(&mut self) {
-        self.pd.reset();
-    }
     fn compute(
         &mut self,
         model: &Model,
@@ -334,6 +328,12 @@ impl Controller for PdGravity {
             *t += g;
         }
         Ok(())
+    }
+    fn n(&self) -> usize {
+        self.g.len()
+    }
+    fn reset(&mut self) {
+        self.pd.reset();
     }
     fn boxed_clone(&self) -> Box<dyn Controller> {
         Box::new(self.clone())
@@ -364,10 +364,6 @@ impl ComputedTorque {
 }
 
 impl Controller for ComputedTorque {
-    fn n(&self) -> usize {
-        self.kp.len()
-    }
-    fn reset(&mut self) {}
     fn compute(
         &mut self,
         model: &Model,
@@ -381,6 +377,9 @@ impl Controller for ComputedTorque {
                 + self.kp[i] * (input.q_ref[i] - input.q[i]);
         }
         crate::dynamics::rnea(model, data, input.q, input.qd, &self.v, None, tau)
+    }
+    fn n(&self) -> usize {
+        self.kp.len()
     }
     fn boxed_clone(&self) -> Box<dyn Controller> {
         Box::new(self.clone())
@@ -416,10 +415,6 @@ impl TaskSpacePd {
 }
 
 impl Controller for TaskSpacePd {
-    fn n(&self) -> usize {
-        self.joint_kd.len()
-    }
-    fn reset(&mut self) {}
     fn compute(
         &mut self,
         model: &Model,
@@ -445,6 +440,9 @@ impl Controller for TaskSpacePd {
             *t = jt_f + self.g[i] - self.joint_kd[i] * input.qd[i];
         }
         Ok(())
+    }
+    fn n(&self) -> usize {
+        self.joint_kd.len()
     }
     fn boxed_clone(&self) -> Box<dyn Controller> {
         Box::new(self.clone())

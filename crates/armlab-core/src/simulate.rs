@@ -26,6 +26,24 @@ pub trait Plant: Sync {
     ) -> Result<()>;
 }
 
+/// A closure of the same arguments is a plant: `|model, data, q, qd, tau, qdd| { ...; Ok(()) }`.
+impl<F> Plant for F
+where
+    F: Fn(&Model, &mut Data, &[f64], &[f64], &[f64], &mut [f64]) -> Result<()> + Sync,
+{
+    fn forward_dynamics(
+        &self,
+        model: &Model,
+        data: &mut Data,
+        q: &[f64],
+        qd: &[f64],
+        tau: &[f64],
+        qdd: &mut [f64],
+    ) -> Result<()> {
+        self(model, data, q, qd, tau, qdd)
+    }
+}
+
 /// What happens at a joint limit.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum HardStop {

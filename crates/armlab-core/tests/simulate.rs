@@ -5,39 +5,37 @@ use armlab_core::control::{Derivative, Pd, Pid};
 use armlab_core::integrate::Integrator;
 use armlab_core::simulate::{simulate, simulate_batch, HardStop, Job, Plant, SimOptions};
 use armlab_core::trajectory::Reference;
-use armlab_core::{Convention, Data, DhRow, JointSpec, JointType, Model, ModelBuilder, Result};
+use armlab_core::{Convention, Data, JointSpec, JointType, Model, ModelBuilder};
 
-struct Inertias(Vec<f64>);
+mod common;
+use common::row;
 
-impl Plant for Inertias {
-    fn forward_dynamics(
-        &self,
-        _m: &Model,
-        _d: &mut Data,
-        _q: &[f64],
-        _qd: &[f64],
-        tau: &[f64],
-        qdd: &mut [f64],
-    ) -> Result<()> {
-        for i in 0..tau.len() {
-            qdd[i] = tau[i] / self.0[i];
+/// Decoupled joints of constant inertias `i` under constant loads `load`:
+/// `qdd_k = (tau_k - load_k) / i_k`.
+fn inertias(i: &[f64], load: &[f64]) -> impl Plant {
+    let (i, load) = (i.to_vec(), load.to_vec());
+    move |_: &Model, _: &mut Data, _: &[f64], _: &[f64], tau: &[f64], qdd: &mut [f64]| {
+        for k in 0..tau.len() {
+            qdd[k] = (tau[k] - load[k]) / i[k];
         }
         Ok(())
     }
 }
 
+/// A step of one joint from 0 to `to` at time `at`.
+fn step(at: f64, to: f64) -> Reference {
+    Reference::Step {
+        times: vec![at],
+        from: vec![0.0],
+        to: vec![to],
+    }
+}
+
 fn model(n: usize, limits: [f64; 2], effort: f64) -> Model {
-    let row = DhRow {
-        a: 0.1,
-        alpha: 0.0,
-        d: 0.0,
-        theta: 0.0,
-        offset: 0.0,
-        joint_type: JointType::Revolute,
-    };
+    let dh = row(0.1, 0.0, 0.0, 0.0, JointType::Revolute);
     let mut b = ModelBuilder::new();
     for _ in 0..n {
-        let mut s = JointSpec::from_dh(&row, Convention::Modified);
+        let mut s = JointSpec::from_dh(&dh, Convention::Modified);
         s.limits = limits;
         s.effort_limit = effort;
         b = b.joint(s);
@@ -71,7 +69,7 @@ fn zoh_exact(steps: usize, h: f64, i: f64, kp: f64, kd: f64, r: f64) -> Vec<f64>
 fn pd_step_matches_the_exact_sampled_data_solution() {
     let (i, kp, kd, r) = (0.5, 200.0, 6.0, 0.3);
     let m = model(1, [-10.0, 10.0], f64::INFINITY);
-    let plant = Inertias(vec![i]);
+    let plant = inertias(&[i], &[0.0]);
     let reference = Reference::Constant { q: vec![r] };
     let exact = zoh_exact(2000, 1e-3, i, kp, kd, r);
     // RK4 and Dormand-Prince integrate a constant acceleration exactly: only rounding remains.
@@ -103,7 +101,7 @@ fn pd_step_converges_to_the_continuous_solution() {
     // As dt -> 0 the sampled loop approaches I qdd + kd qd + kp q = kp r; the error is O(dt).
     let (i, kp, kd, r) = (0.5, 200.0, 6.0, 0.3);
     let m = model(1, [-10.0, 10.0], f64::INFINITY);
-    let plant = Inertias(vec![i]);
+    let plant = inertias(&[i], &[0.0]);
     let reference = Reference::Constant { q: vec![r] };
     let err = |dt: f64, integrator: Integrator| {
         let mut pd = Pd::new(vec![kp], vec![kd], Derivative::ErrorRate).unwrap();
@@ -130,12 +128,8 @@ fn pd_step_converges_to_the_continuous_solution() {
 #[test]
 fn derivative_modes_differ_only_as_documented() {
     let m = model(1, [-10.0, 10.0], f64::INFINITY);
-    let plant = Inertias(vec![1.0]);
-    let reference = Reference::Step {
-        times: vec![0.1],
-        from: vec![0.0],
-        to: vec![1.0],
-    };
+    let plant = inertias(&[1.0], &[0.0]);
+    let reference = step(0.1, 1.0);
     let mut opts = SimOptions::new(1);
     opts.duration = 0.2;
     let run = |d: Derivative| {
@@ -162,7 +156,7 @@ fn derivative_modes_differ_only_as_documented() {
 #[test]
 fn effort_limits_and_hard_stops() {
     let m = model(1, [-0.5, 0.5], 5.0);
-    let plant = Inertias(vec![1.0]);
+    let plant = inertias(&[1.0], &[0.0]);
     let reference = Reference::Constant { q: vec![2.0] }; // beyond the upper limit
     let mut opts = SimOptions::new(1);
     opts.duration = 3.0;
@@ -188,7 +182,7 @@ fn effort_limits_and_hard_stops() {
 #[test]
 fn divergence_is_reported_with_time_and_joint() {
     let m = model(2, [-1e9, 1e9], f64::INFINITY);
-    let plant = Inertias(vec![1.0, 1.0]);
+    let plant = inertias(&[1.0, 1.0], &[0.0, 0.0]);
     let reference = Reference::Constant { q: vec![0.0, 1.0] };
     let mut opts = SimOptions::new(2);
     opts.integrator = Integrator::SemiImplicitEuler;
@@ -212,12 +206,8 @@ fn divergence_is_reported_with_time_and_joint() {
 #[test]
 fn noise_is_seeded_and_delay_shifts_the_response() {
     let m = model(1, [-10.0, 10.0], f64::INFINITY);
-    let plant = Inertias(vec![1.0]);
-    let reference = Reference::Step {
-        times: vec![0.0],
-        from: vec![0.0],
-        to: vec![0.2],
-    };
+    let plant = inertias(&[1.0], &[0.0]);
+    let reference = step(0.0, 0.2);
     let mut opts = SimOptions::new(1);
     opts.duration = 0.5;
     opts.noise_q = vec![1e-3];
@@ -242,7 +232,7 @@ fn noise_is_seeded_and_delay_shifts_the_response() {
 #[test]
 fn zero_order_hold_at_a_slower_control_rate() {
     let m = model(1, [-10.0, 10.0], f64::INFINITY);
-    let plant = Inertias(vec![1.0]);
+    let plant = inertias(&[1.0], &[0.0]);
     let reference = Reference::Constant { q: vec![1.0] };
     let mut opts = SimOptions::new(1);
     opts.duration = 0.1;
@@ -258,27 +248,13 @@ fn zero_order_hold_at_a_slower_control_rate() {
 #[test]
 fn pid_removes_a_constant_disturbance_and_batches_match_single_runs() {
     // A constant load torque (gravity-like) on an inertia: PD leaves an offset, PID removes it.
-    struct Loaded;
-    impl Plant for Loaded {
-        fn forward_dynamics(
-            &self,
-            _m: &Model,
-            _d: &mut Data,
-            _q: &[f64],
-            _qd: &[f64],
-            tau: &[f64],
-            qdd: &mut [f64],
-        ) -> Result<()> {
-            qdd[0] = tau[0] - 5.0;
-            Ok(())
-        }
-    }
+    let loaded = inertias(&[1.0], &[5.0]);
     let m = model(1, [-10.0, 10.0], f64::INFINITY);
     let reference = Reference::Constant { q: vec![1.0] };
     let mut opts = SimOptions::new(1);
     opts.duration = 20.0;
     let mut pd = Pd::new(vec![50.0], vec![10.0], Derivative::Velocity).unwrap();
-    let a = simulate(&m, &Loaded, &mut pd, &reference, &[0.0], &[0.0], &opts).unwrap();
+    let a = simulate(&m, &loaded, &mut pd, &reference, &[0.0], &[0.0], &opts).unwrap();
     assert!((a.q.last().unwrap() - (1.0 - 5.0 / 50.0)).abs() < 1e-6);
     let mut pid = Pid::new(
         vec![50.0],
@@ -288,7 +264,7 @@ fn pid_removes_a_constant_disturbance_and_batches_match_single_runs() {
         Derivative::Velocity,
     )
     .unwrap();
-    let b = simulate(&m, &Loaded, &mut pid, &reference, &[0.0], &[0.0], &opts).unwrap();
+    let b = simulate(&m, &loaded, &mut pid, &reference, &[0.0], &[0.0], &opts).unwrap();
     assert!(
         (b.q.last().unwrap() - 1.0).abs() < 1e-6,
         "{}",
@@ -305,16 +281,16 @@ fn pid_removes_a_constant_disturbance_and_batches_match_single_runs() {
             options: opts.clone(),
         })
         .collect();
-    let results = simulate_batch(&m, &Loaded, &mut jobs);
+    let results = simulate_batch(&m, &loaded, &mut jobs);
     let mut pd = Pd::new(vec![53.0], vec![10.0], Derivative::Velocity).unwrap();
-    let single = simulate(&m, &Loaded, &mut pd, &reference, &[0.0], &[0.0], &opts).unwrap();
+    let single = simulate(&m, &loaded, &mut pd, &reference, &[0.0], &[0.0], &opts).unwrap();
     assert_eq!(results[3].as_ref().unwrap().q, single.q);
 }
 
 #[test]
 fn bad_options_are_errors() {
     let m = model(1, [-10.0, 10.0], f64::INFINITY);
-    let plant = Inertias(vec![1.0]);
+    let plant = inertias(&[1.0], &[0.0]);
     let reference = Reference::Constant { q: vec![1.0] };
     let mut pd = Pd::new(vec![1.0], vec![1.0], Derivative::Velocity).unwrap();
     for f in [

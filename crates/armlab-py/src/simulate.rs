@@ -37,9 +37,7 @@ fn derivative(d: &Bound<'_, PyDict>) -> PyResult<Derivative> {
         "error_rate" => Ok(Derivative::ErrorRate),
         "error_difference" => Ok(Derivative::ErrorDifference),
         "velocity" => Ok(Derivative::Velocity),
-        other => Err(ArgumentError::new_err(format!(
-            "derivative: unknown {other:?}"
-        ))),
+        other => Err(unknown("derivative", other)),
     }
 }
 
@@ -54,10 +52,6 @@ struct PyLaw {
 }
 
 impl Controller for PyLaw {
-    fn n(&self) -> usize {
-        self.n
-    }
-    fn reset(&mut self) {}
     fn compute(
         &mut self,
         _model: &Model,
@@ -110,6 +104,9 @@ impl Controller for PyLaw {
             tau.copy_from_slice(&v);
             Ok(())
         })
+    }
+    fn n(&self) -> usize {
+        self.n
     }
     fn boxed_clone(&self) -> Box<dyn Controller> {
         Python::attach(|py| {
@@ -176,56 +173,24 @@ fn controller(spec: &Bound<'_, PyDict>, n: usize) -> PyResult<(Box<dyn Controlle
 fn reference(spec: &Bound<'_, PyDict>) -> PyResult<Reference> {
     let kind: String = get(spec, "kind", "reference")?;
     let w = "reference";
+    // `read!(Variant, field, ...)`: that variant, each field read from the key of its name.
+    macro_rules! read {
+        ($variant:ident, $($field:ident),+) => {
+            Reference::$variant { $($field: get(spec, stringify!($field), w)?),+ }
+        };
+    }
     Ok(match kind.as_str() {
-        "constant" => Reference::Constant {
-            q: get(spec, "q", w)?,
-        },
-        "step" => Reference::Step {
-            times: get(spec, "times", w)?,
-            from: get(spec, "from", w)?,
-            to: get(spec, "to", w)?,
-        },
-        "ramp" => Reference::Ramp {
-            t0: get(spec, "t0", w)?,
-            t1: get(spec, "t1", w)?,
-            from: get(spec, "from", w)?,
-            to: get(spec, "to", w)?,
-        },
-        "sine" => Reference::Sine {
-            offset: get(spec, "offset", w)?,
-            amplitude: get(spec, "amplitude", w)?,
-            frequency: get(spec, "frequency", w)?,
-            phase: get(spec, "phase", w)?,
-        },
-        "chirp" => Reference::Chirp {
-            offset: get(spec, "offset", w)?,
-            amplitude: get(spec, "amplitude", w)?,
-            f0: get(spec, "f0", w)?,
-            f1: get(spec, "f1", w)?,
-            duration: get(spec, "duration", w)?,
-        },
-        "quintic" => Reference::Quintic {
-            t0: get(spec, "t0", w)?,
-            t1: get(spec, "t1", w)?,
-            from: get(spec, "from", w)?,
-            to: get(spec, "to", w)?,
-        },
-        "trapezoid" => Reference::Trapezoid {
-            t0: get(spec, "t0", w)?,
-            from: get(spec, "from", w)?,
-            to: get(spec, "to", w)?,
-            vmax: get(spec, "vmax", w)?,
-            amax: get(spec, "amax", w)?,
-        },
+        "constant" => read!(Constant, q),
+        "step" => read!(Step, times, from, to),
+        "ramp" => read!(Ramp, t0, t1, from, to),
+        "sine" => read!(Sine, offset, amplitude, frequency, phase),
+        "chirp" => read!(Chirp, offset, amplitude, f0, f1, duration),
+        "quintic" => read!(Quintic, t0, t1, from, to),
+        "trapezoid" => read!(Trapezoid, t0, from, to, vmax, amax),
         "spline" => {
             Reference::spline(get(spec, "times", w)?, get(spec, "points", w)?).map_err(core_err)?
         }
-        "samples" => Reference::Samples {
-            times: get(spec, "times", w)?,
-            q: get(spec, "q", w)?,
-            qd: get(spec, "qd", w)?,
-            qdd: get(spec, "qdd", w)?,
-        },
+        "samples" => read!(Samples, times, q, qd, qdd),
         other => {
             return Err(ArgumentError::new_err(format!(
                 "reference: unknown kind {other:?}"
@@ -240,40 +205,47 @@ fn options(d: &Bound<'_, PyDict>, n: usize) -> PyResult<SimOptions> {
     o.duration = get(d, "duration", w)?;
     o.dt = get(d, "dt", w)?;
     o.control_every = get(d, "control_every", w)?;
-    let integrator: String = get(d, "integrator", w)?;
-    o.integrator = match integrator.as_str() {
+    o.integrator = integrator(d)?;
+    o.noise_q = get(d, "noise_q", w)?;
+    o.noise_qd = get(d, "noise_qd", w)?;
+    o.delay = get(d, "delay", w)?;
+    o.seed = get(d, "seed", w)?;
+    o.hard_stop = hard_stop(d)?;
+    o.effort_limits = get(d, "effort_limits", w)?;
+    Ok(o)
+}
+
+/// `options.integrator` (with `rtol` and `atol` for "dopri5").
+fn integrator(d: &Bound<'_, PyDict>) -> PyResult<Integrator> {
+    let w = "options";
+    Ok(match get::<String>(d, "integrator", w)?.as_str() {
         "semi_implicit_euler" => Integrator::SemiImplicitEuler,
         "rk4" => Integrator::Rk4,
         "dopri5" => Integrator::Dopri5 {
             rtol: get(d, "rtol", w)?,
             atol: get(d, "atol", w)?,
         },
-        other => {
-            return Err(ArgumentError::new_err(format!(
-                "integrator: unknown {other:?}"
-            )))
-        }
-    };
-    o.noise_q = get(d, "noise_q", w)?;
-    o.noise_qd = get(d, "noise_qd", w)?;
-    o.delay = get(d, "delay", w)?;
-    o.seed = get(d, "seed", w)?;
-    let stop: String = get(d, "hard_stop", w)?;
-    o.hard_stop = match stop.as_str() {
+        other => return Err(unknown("integrator", other)),
+    })
+}
+
+/// `options.hard_stop` (with `stop_stiffness` and `stop_damping` for "spring").
+fn hard_stop(d: &Bound<'_, PyDict>) -> PyResult<HardStop> {
+    let w = "options";
+    Ok(match get::<String>(d, "hard_stop", w)?.as_str() {
         "clamp" => HardStop::Clamp,
         "none" => HardStop::None,
         "spring" => HardStop::Spring {
             stiffness: get(d, "stop_stiffness", w)?,
             damping: get(d, "stop_damping", w)?,
         },
-        other => {
-            return Err(ArgumentError::new_err(format!(
-                "hard_stop: unknown {other:?}"
-            )))
-        }
-    };
-    o.effort_limits = get(d, "effort_limits", w)?;
-    Ok(o)
+        other => return Err(unknown("hard_stop", other)),
+    })
+}
+
+/// `ArgumentError` for an option `what` whose value `other` names no known kind.
+fn unknown(what: &str, other: &str) -> PyErr {
+    ArgumentError::new_err(format!("{what}: unknown {other:?}"))
 }
 
 /// The run as a dict of arrays; the arrays take over the run's buffers (no copy).
