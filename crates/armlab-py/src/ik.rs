@@ -234,19 +234,17 @@ fn ik_analytic_batch<'py>(
     Ok((q, su, pe, re, co, st, sol))
 }
 
-#[allow(clippy::too_many_arguments)]
+/// The LM solver for the options of `ik_numeric` and `ik_numeric_batch`: the task (and its axis
+/// weights), the damping scheme and its lambda, the budget (iterations per attempt, attempts, the
+/// restarts' seed), the tolerances (position m, orientation rad) and the two switches.
 fn lm_solver(
     task: &str,
     weights: Option<[f64; 6]>,
-    damping: &str,
-    lam: Option<f64>,
-    max_iter: usize,
-    attempts: usize,
-    seed: u64,
-    tol: (f64, f64),
+    (damping, lam): (&str, Option<f64>),
+    (max_iter, attempts, seed): (usize, usize, u64),
+    (tol_position, tol_orientation): (f64, f64),
     all_solutions: bool,
     joint_limits: bool,
-    names: Vec<String>,
 ) -> armlab_core::Result<LmSolver> {
     let mut t = Task::parse(task)?;
     if let Some(w) = weights {
@@ -259,11 +257,10 @@ fn lm_solver(
     s.max_iter = max_iter;
     s.attempts = attempts;
     s.seed = seed;
-    s.tol_position = tol.0;
-    s.tol_orientation = tol.1;
+    s.tol_position = tol_position;
+    s.tol_orientation = tol_orientation;
     s.all_solutions = all_solutions;
     s.joint_limits = joint_limits;
-    s.joint_names = names;
     Ok(s)
 }
 
@@ -301,17 +298,14 @@ fn ik_numeric<'py>(
             let mut s = lm_solver(
                 task,
                 weights,
-                damping,
-                lam,
-                max_iter,
-                attempts,
-                seed,
+                (damping, lam),
+                (max_iter, attempts, seed),
                 (tol_position, tol_orientation),
                 all_solutions,
                 joint_limits,
-                names,
             )?;
             s.q0 = q0;
+            s.joint_names = names;
             let t = ik::target_from_row_major("T_target", t)?;
             s.solve_with(model_ref, &t)
         })
@@ -383,15 +377,11 @@ fn ik_numeric_batch<'py>(
                 let s = lm_solver(
                     task,
                     weights,
-                    damping,
-                    lam,
-                    max_iter,
-                    attempts,
-                    seed,
+                    (damping, lam),
+                    (max_iter, attempts, seed),
                     (tol_position, tol_orientation),
                     all_solutions,
                     joint_limits,
-                    Vec::new(),
                 )?;
                 s.solve_batch(model_ref, t, &q0, out)
             })
