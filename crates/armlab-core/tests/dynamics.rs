@@ -24,6 +24,9 @@ use armlab_core::{
 use nalgebra::{DMatrix, Rotation3, SymmetricEigen, Unit};
 use proptest::prelude::*;
 
+mod common;
+use common::{row, row_strategy};
+
 // ------------------------------------------------------------------------------------------------
 // random chains
 
@@ -68,29 +71,6 @@ fn body_strategy() -> impl Strategy<Value = Body> {
             second,
             axis,
             angle,
-        })
-}
-
-fn row_strategy() -> impl Strategy<Value = DhRow> {
-    (
-        -1.0f64..1.0,
-        -3.2f64..3.2,
-        -1.0f64..1.0,
-        -3.2f64..3.2,
-        -1.0f64..1.0,
-        prop::bool::weighted(0.3),
-    )
-        .prop_map(|(a, alpha, d, theta, offset, prismatic)| DhRow {
-            a,
-            alpha,
-            d: if prismatic { 0.0 } else { d },
-            theta: if prismatic { theta } else { 0.0 },
-            offset,
-            joint_type: if prismatic {
-                JointType::Prismatic
-            } else {
-                JointType::Revolute
-            },
         })
 }
 
@@ -143,7 +123,7 @@ fn case_strategy() -> impl Strategy<Value = Case> {
 fn case_strategy_in(joints: std::ops::Range<usize>) -> impl Strategy<Value = Case> {
     joints.prop_flat_map(|n| {
         (
-            prop::collection::vec(row_strategy(), n),
+            prop::collection::vec(row_strategy(0.3), n),
             prop::collection::vec(body_strategy(), n),
             prop::bool::ANY,
             [-0.5f64..0.5, -0.5f64..0.5, -0.5f64..0.5],
@@ -288,6 +268,28 @@ fn condition(m: &[f64], n: usize) -> f64 {
 // ------------------------------------------------------------------------------------------------
 // identities with joint friction and rotor inertia
 
+/// ABA(q, qd, RNEA(q, qd, qdd)) = qdd for the case's state on `model`, without and with the tool
+/// wrench, and the ABA equals the CRBA route M^-1 (tau - b): 1e-10 times cond(M).
+fn check_aba_inverts_rnea(model: &Model, c: &Case) -> Result<(), TestCaseError> {
+    let n = model.n();
+    let kappa = condition(&mass(model, &c.q), n);
+    for f in [None, Some(&c.wrench[..])] {
+        let tau = rnea(model, &c.q, &c.qd, &c.x, f);
+        let qdd = aba(model, &c.q, &c.qd, &tau, f);
+        let tol = 1e-10 * kappa.max(1.0) * scale(&c.x);
+        prop_assert!(
+            max_diff(&qdd, &c.x) < tol,
+            "{} >= {tol}",
+            max_diff(&qdd, &c.x)
+        );
+        let mut d = Data::new(model);
+        let mut qdd2 = vec![0.0; n];
+        dyn_::forward_dynamics_crba(model, &mut d, &c.q, &c.qd, &tau, f, &mut qdd2).unwrap();
+        prop_assert!(max_diff(&qdd, &qdd2) < tol);
+    }
+    Ok(())
+}
+
 fn rigid_rnea(model: &Model, q: &[f64], qd: &[f64], qdd: &[f64]) -> Vec<f64> {
     let mut d = Data::new(model);
     let mut tau = vec![0.0; model.n()];
@@ -347,18 +349,7 @@ proptest! {
     fn aba_inverts_rnea_with_drives(c in driven_case_strategy()) {
         let (c, drives) = c;
         let model = c.model_with(&drives);
-        let n = model.n();
-        let kappa = condition(&mass(&model, &c.q), n);
-        for f in [None, Some(&c.wrench[..])] {
-            let tau = rnea(&model, &c.q, &c.qd, &c.x, f);
-            let qdd = aba(&model, &c.q, &c.qd, &tau, f);
-            let tol = 1e-10 * kappa.max(1.0) * scale(&c.x);
-            prop_assert!(max_diff(&qdd, &c.x) < tol, "{} >= {tol}", max_diff(&qdd, &c.x));
-            let mut d = Data::new(&model);
-            let mut qdd2 = vec![0.0; n];
-            dyn_::forward_dynamics_crba(&model, &mut d, &c.q, &c.qd, &tau, f, &mut qdd2).unwrap();
-            prop_assert!(max_diff(&qdd, &qdd2) < tol);
-        }
+        check_aba_inverts_rnea(&model, &c)?;
     }
 
     /// Along the flow of ABA with constant torques, dE/dt = qd . (tau - friction), E including the
@@ -388,14 +379,7 @@ proptest! {
 /// Drive parameters are validated, naming the joint and the parameter.
 #[test]
 fn bad_drive_parameters_are_rejected() {
-    let row = DhRow {
-        a: 0.3,
-        alpha: 0.0,
-        d: 0.0,
-        theta: 0.0,
-        offset: 0.0,
-        joint_type: JointType::Revolute,
-    };
+    let dh = row(0.3, 0.0, 0.0, 0.0, JointType::Revolute);
     type Spoil = fn(&mut Drive);
     let bad: [(&str, Spoil); 7] = [
         ("viscous", |d| d.viscous = -1.0),
@@ -407,7 +391,7 @@ fn bad_drive_parameters_are_rejected() {
         ("gear_ratio", |d| d.gear_ratio = 0.0),
     ];
     for (name, spoil) in bad {
-        let mut s = JointSpec::from_dh(&row, Convention::Modified);
+        let mut s = JointSpec::from_dh(&dh, Convention::Modified);
         spoil(&mut s.drive);
         match ModelBuilder::new().joint(s).build() {
             Err(Error::InvalidModel { reason }) => {
@@ -425,15 +409,8 @@ fn bad_drive_parameters_are_rejected() {
 /// smooth Coulomb model saturates at the Coulomb level far from rest.
 #[test]
 fn single_joint_drive_closed_form() {
-    let row = DhRow {
-        a: 0.0,
-        alpha: 0.0,
-        d: 0.0,
-        theta: 0.0,
-        offset: 0.0,
-        joint_type: JointType::Revolute,
-    };
-    let mut s = JointSpec::from_dh(&row, Convention::Modified);
+    let dh = row(0.0, 0.0, 0.0, 0.0, JointType::Revolute);
+    let mut s = JointSpec::from_dh(&dh, Convention::Modified);
     s.body = Inertial {
         mass: 2.0,
         com: Vec3::zeros(),
@@ -548,18 +525,7 @@ proptest! {
     #[test]
     fn aba_inverts_rnea(c in prop_oneof![case_strategy(), case_strategy_in(13..17)]) {
         let model = c.model();
-        let n = model.n();
-        let kappa = condition(&mass(&model, &c.q), n);
-        for f in [None, Some(&c.wrench[..])] {
-            let tau = rnea(&model, &c.q, &c.qd, &c.x, f);
-            let qdd = aba(&model, &c.q, &c.qd, &tau, f);
-            let tol = 1e-10 * kappa.max(1.0) * scale(&c.x);
-            prop_assert!(max_diff(&qdd, &c.x) < tol, "{} >= {tol}", max_diff(&qdd, &c.x));
-            let mut d = Data::new(&model);
-            let mut qdd2 = vec![0.0; n];
-            dyn_::forward_dynamics_crba(&model, &mut d, &c.q, &c.qd, &tau, f, &mut qdd2).unwrap();
-            prop_assert!(max_diff(&qdd, &qdd2) < tol);
-        }
+        check_aba_inverts_rnea(&model, &c)?;
     }
 
     /// Mdot - 2C is skew-symmetric and C + C^T = Mdot (Mdot by central differences along qd).
@@ -701,22 +667,8 @@ proptest! {
 fn planar_2r_matches_the_closed_form() {
     let (l1, l2, lc1, lc2, m1, m2, i1, i2, g0) = (1.1, 0.8, 0.45, 0.35, 3.0, 2.0, 0.2, 0.1, 9.81);
     let rows = [
-        DhRow {
-            a: l1,
-            alpha: 0.0,
-            d: 0.0,
-            theta: 0.0,
-            offset: 0.0,
-            joint_type: JointType::Revolute,
-        },
-        DhRow {
-            a: l2,
-            alpha: 0.0,
-            d: 0.0,
-            theta: 0.0,
-            offset: 0.0,
-            joint_type: JointType::Revolute,
-        },
+        row(l1, 0.0, 0.0, 0.0, JointType::Revolute),
+        row(l2, 0.0, 0.0, 0.0, JointType::Revolute),
     ];
     let mut b = ModelBuilder::new().gravity(Vec3::new(0.0, -g0, 0.0));
     for (r, (m, lc, izz, l)) in rows.iter().zip([(m1, lc1, i1, l1), (m2, lc2, i2, l2)]) {
@@ -755,15 +707,8 @@ fn planar_2r_matches_the_closed_form() {
 /// A single prismatic joint lifting a body against gravity: tau = m (qdd + 9.81) along z.
 #[test]
 fn prismatic_lift() {
-    let row = DhRow {
-        a: 0.0,
-        alpha: 0.0,
-        d: 0.0,
-        theta: 0.0,
-        offset: 0.0,
-        joint_type: JointType::Prismatic,
-    };
-    let mut s = JointSpec::from_dh(&row, Convention::Modified);
+    let dh = row(0.0, 0.0, 0.0, 0.0, JointType::Prismatic);
+    let mut s = JointSpec::from_dh(&dh, Convention::Modified);
     s.body = Inertial {
         mass: 4.0,
         com: Vec3::new(0.3, -0.2, 0.1),
@@ -796,15 +741,8 @@ fn prrr_like() -> Model {
     ];
     let mut b = ModelBuilder::new().tool(Se3::trans(0.3, 0.0, 0.5));
     for (k, (a, alpha, d, jt)) in rows.into_iter().enumerate() {
-        let row = DhRow {
-            a,
-            alpha,
-            d,
-            theta: 0.0,
-            offset: 0.0,
-            joint_type: jt,
-        };
-        let mut s = JointSpec::from_dh(&row, Convention::Modified);
+        let dh = row(a, alpha, d, 0.0, jt);
+        let mut s = JointSpec::from_dh(&dh, Convention::Modified);
         s.body = Inertial {
             mass: 1.0 + k as f64,
             com: Vec3::new(0.1 * k as f64, 0.05, -0.2),
@@ -915,14 +853,7 @@ fn bad_input_is_an_error_not_a_panic() {
     // A workspace of another model.
     let other = ModelBuilder::new()
         .dh(
-            &[DhRow {
-                a: 1.0,
-                alpha: 0.0,
-                d: 0.0,
-                theta: 0.0,
-                offset: 0.0,
-                joint_type: JointType::Revolute,
-            }],
+            &[row(1.0, 0.0, 0.0, 0.0, JointType::Revolute)],
             Convention::Standard,
         )
         .build()
@@ -955,14 +886,7 @@ fn bad_input_is_an_error_not_a_panic() {
 #[test]
 fn negligible_bodies_stay_finite() {
     let rows: Vec<DhRow> = (0..6)
-        .map(|k| DhRow {
-            a: 0.3,
-            alpha: 0.5 * k as f64,
-            d: 0.1,
-            theta: 0.0,
-            offset: 0.0,
-            joint_type: JointType::Revolute,
-        })
+        .map(|k| row(0.3, 0.5 * k as f64, 0.1, 0.0, JointType::Revolute))
         .collect();
     let model = ModelBuilder::new()
         .dh(&rows, Convention::Modified)

@@ -20,18 +20,10 @@ use armlab_core::spatial::{Se3, Vec3};
 use armlab_core::{Convention, DhRow, JointSpec, JointType, Model, ModelBuilder};
 use proptest::prelude::*;
 
-const TOL: f64 = 1e-9;
+mod common;
+use common::row;
 
-fn row(a: f64, alpha: f64, d: f64, offset: f64, jt: JointType) -> DhRow {
-    DhRow {
-        a,
-        alpha,
-        d,
-        theta: 0.0,
-        offset,
-        joint_type: jt,
-    }
-}
+const TOL: f64 = 1e-9;
 
 fn deg(v: f64) -> f64 {
     v.to_radians()
@@ -268,54 +260,24 @@ fn bundled_parameters_are_read_back() {
 #[test]
 fn other_arms_are_not_recognised() {
     use JointType::{Prismatic as P, Revolute as R};
-    let cases: Vec<(&str, Vec<DhRow>)> = vec![
-        (
-            "lateral offset d3",
-            vec![
-                row(0.0, 0.0, 0.0, 0.0, P),
-                row(0.0, 0.0, 0.0, 0.0, R),
-                row(0.5, -FRAC_PI_2, 0.2, 0.0, R),
-                row(0.0, -FRAC_PI_2, 0.5, 0.0, R),
-            ],
-        ),
-        (
-            "tilted joint 3",
-            vec![
-                row(0.0, 0.0, 0.0, 0.0, P),
-                row(0.0, 0.0, 0.0, 0.0, R),
-                row(0.5, -1.0, 0.0, 0.0, R),
-                row(0.0, -FRAC_PI_2, 0.5, 0.0, R),
-            ],
-        ),
-        (
-            "joint 4 offset from joint 3 (a3)",
-            vec![
-                row(0.0, 0.0, 0.0, 0.0, P),
-                row(0.0, 0.0, 0.0, 0.0, R),
-                row(0.5, -FRAC_PI_2, 0.0, 0.0, R),
-                row(0.1, -FRAC_PI_2, 0.5, 0.0, R),
-            ],
-        ),
-        (
-            "RPRR",
-            vec![
-                row(0.0, 0.0, 0.0, 0.0, R),
-                row(0.0, 0.0, 0.0, 0.0, P),
-                row(0.5, -FRAC_PI_2, 0.0, 0.0, R),
-                row(0.0, -FRAC_PI_2, 0.5, 0.0, R),
-            ],
-        ),
-        (
-            "column off z0",
-            vec![
-                row(0.2, 0.0, 0.0, 0.0, P),
-                row(0.0, 0.0, 0.0, 0.0, R),
-                row(0.5, -FRAC_PI_2, 0.0, 0.0, R),
-                row(0.0, -FRAC_PI_2, 0.5, 0.0, R),
-            ],
-        ),
+    // The PRRR table with one change each.
+    let prrr_rows = [
+        row(0.0, 0.0, 0.0, 0.0, P),
+        row(0.0, 0.0, 0.0, 0.0, R),
+        row(0.5, -FRAC_PI_2, 0.0, 0.0, R),
+        row(0.0, -FRAC_PI_2, 0.5, 0.0, R),
     ];
-    for (what, rows) in cases {
+    type Change = fn(&mut [DhRow]);
+    let changes: [(&str, Change); 5] = [
+        ("lateral offset d3", |r| r[2].d = 0.2),
+        ("tilted joint 3", |r| r[2].alpha = -1.0),
+        ("joint 4 offset from joint 3 (a3)", |r| r[3].a = 0.1),
+        ("RPRR", |r| (r[0].joint_type, r[1].joint_type) = (R, P)),
+        ("column off z0", |r| r[0].a = 0.2),
+    ];
+    for (what, change) in changes {
+        let mut rows = prrr_rows;
+        change(&mut rows);
         let model = ModelBuilder::new()
             .dh(&rows, Convention::Modified)
             .build()
@@ -412,6 +374,45 @@ fn limits_are_reported_and_respected() {
     }
 }
 
+/// The output buffers of `PrrrSolver::solve_pose_batch` for `n` targets, with 4 slots of solutions.
+struct PrrrBatch {
+    q: Vec<f64>,
+    success: Vec<bool>,
+    pe: Vec<f64>,
+    re: Vec<f64>,
+    count: Vec<u32>,
+    status: Vec<u8>,
+    sol: Vec<f64>,
+}
+
+impl PrrrBatch {
+    fn new(n: usize) -> Self {
+        PrrrBatch {
+            q: vec![0.0; 4 * n],
+            success: vec![false; n],
+            pe: vec![0.0; n],
+            re: vec![0.0; n],
+            count: vec![0; n],
+            status: vec![0; n],
+            sol: vec![0.0; n * 4 * 4],
+        }
+    }
+
+    /// The buffers as a `BatchOut`, with or without the solutions.
+    fn out(&mut self, solutions: bool) -> BatchOut<'_> {
+        BatchOut {
+            q: &mut self.q,
+            success: &mut self.success,
+            position_error: &mut self.pe,
+            orientation_error: &mut self.re,
+            count: &mut self.count,
+            status: &mut self.status,
+            solutions: solutions.then_some(&mut self.sol[..]),
+            slots: if solutions { 4 } else { 0 },
+        }
+    }
+}
+
 #[test]
 fn batch_equals_single_solves() {
     let model = prrr();
@@ -436,63 +437,31 @@ fn batch_equals_single_solves() {
         targets.extend_from_slice(&m);
         qs.push(q);
     }
-    let mut q = vec![0.0; 4 * n];
-    let mut success = vec![false; n];
-    let mut pe = vec![0.0; n];
-    let mut re = vec![0.0; n];
-    let mut count = vec![0u32; n];
-    let mut status = vec![0u8; n];
-    let mut sol = vec![0.0; n * 4 * 4];
+    let mut o = PrrrBatch::new(n);
     solver
-        .solve_pose_batch(
-            &model,
-            &targets,
-            BatchOut {
-                q: &mut q,
-                success: &mut success,
-                position_error: &mut pe,
-                orientation_error: &mut re,
-                count: &mut count,
-                status: &mut status,
-                solutions: Some(&mut sol),
-                slots: 4,
-            },
-        )
+        .solve_pose_batch(&model, &targets, o.out(true))
         .unwrap();
     let mut seen = [0usize; 3];
     for i in 0..n {
         let t = ik::target_from_row_major("T", &targets[16 * i..16 * i + 16]).unwrap();
         let r = solver.solve_pose(&model, &t).unwrap();
-        assert_eq!(r.success, success[i]);
-        assert_eq!(r.q, q[4 * i..4 * i + 4].to_vec());
-        assert_eq!(r.solutions.len(), count[i] as usize);
-        assert_eq!(r.position_error, pe[i]);
-        seen[status[i] as usize] += 1;
+        assert_eq!(r.success, o.success[i]);
+        assert_eq!(r.q, o.q[4 * i..4 * i + 4].to_vec());
+        assert_eq!(r.solutions.len(), o.count[i] as usize);
+        assert_eq!(r.position_error, o.pe[i]);
+        seen[o.status[i] as usize] += 1;
         if i % 3 == 0 {
-            assert_eq!(status[i], STATUS_UNREACHABLE);
+            assert_eq!(o.status[i], STATUS_UNREACHABLE);
         }
         for (k, s) in r.solutions.iter().enumerate().take(4) {
-            assert_eq!(s[..], sol[16 * i + 4 * k..16 * i + 4 * k + 4]);
+            assert_eq!(s[..], o.sol[16 * i + 4 * k..16 * i + 4 * k + 4]);
         }
     }
     assert!(seen[STATUS_SUCCESS as usize] > 0 && seen[STATUS_LIMITS as usize] > 0);
     // A bad target names its row.
     targets[16 * 17 + 12] = 1.0;
     let err = solver
-        .solve_pose_batch(
-            &model,
-            &targets,
-            BatchOut {
-                q: &mut q,
-                success: &mut success,
-                position_error: &mut pe,
-                orientation_error: &mut re,
-                count: &mut count,
-                status: &mut status,
-                solutions: None,
-                slots: 0,
-            },
-        )
+        .solve_pose_batch(&model, &targets, o.out(false))
         .unwrap_err();
     assert!(err.to_string().contains("T_target[17]"), "{err}");
 }

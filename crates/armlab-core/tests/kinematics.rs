@@ -13,36 +13,13 @@ use armlab_core::spatial::{log_so3, Se3, Vec3};
 use armlab_core::{Convention, Data, DhRow, Inertial, JointSpec, JointType, Model, ModelBuilder};
 use proptest::prelude::*;
 
-fn row_strategy() -> impl Strategy<Value = DhRow> {
-    (
-        -1.0f64..1.0,
-        -3.2f64..3.2,
-        -1.0f64..1.0,
-        -3.2f64..3.2,
-        -1.0f64..1.0,
-        prop::bool::ANY,
-    )
-        .prop_map(|(a, alpha, d, theta, offset, prismatic)| {
-            let joint_type = if prismatic {
-                JointType::Prismatic
-            } else {
-                JointType::Revolute
-            };
-            DhRow {
-                a,
-                alpha,
-                d: if prismatic { 0.0 } else { d },
-                theta: if prismatic { theta } else { 0.0 },
-                offset,
-                joint_type,
-            }
-        })
-}
+mod common;
+use common::{row, row_strategy};
 
 fn chain_strategy() -> impl Strategy<Value = (Vec<DhRow>, bool, Vec<f64>, Vec<f64>, [f64; 3])> {
     (1usize..8).prop_flat_map(|n| {
         (
-            prop::collection::vec(row_strategy(), n),
+            prop::collection::vec(row_strategy(0.5), n),
             prop::bool::ANY,
             prop::collection::vec(-3.0f64..3.0, n),
             prop::collection::vec(-2.0f64..2.0, n),
@@ -182,38 +159,10 @@ proptest! {
 fn prrr() -> Model {
     let fr = std::f64::consts::FRAC_PI_2;
     let rows = [
-        DhRow {
-            a: 0.0,
-            alpha: 0.0,
-            d: 0.0,
-            theta: 0.0,
-            offset: 0.0,
-            joint_type: JointType::Prismatic,
-        },
-        DhRow {
-            a: 0.0,
-            alpha: 0.0,
-            d: 0.0,
-            theta: 0.0,
-            offset: 0.0,
-            joint_type: JointType::Revolute,
-        },
-        DhRow {
-            a: 0.5,
-            alpha: -fr,
-            d: 0.0,
-            theta: 0.0,
-            offset: 0.0,
-            joint_type: JointType::Revolute,
-        },
-        DhRow {
-            a: 0.0,
-            alpha: -fr,
-            d: 0.5,
-            theta: 0.0,
-            offset: 0.0,
-            joint_type: JointType::Revolute,
-        },
+        row(0.0, 0.0, 0.0, 0.0, JointType::Prismatic),
+        row(0.0, 0.0, 0.0, 0.0, JointType::Revolute),
+        row(0.5, -fr, 0.0, 0.0, JointType::Revolute),
+        row(0.0, -fr, 0.5, 0.0, JointType::Revolute),
     ];
     ModelBuilder::new()
         .dh(&rows, Convention::Modified)
@@ -274,15 +223,8 @@ fn bad_input_is_an_error_not_a_panic() {
 
 #[test]
 fn builder_rejects_non_physical_bodies() {
-    let row = DhRow {
-        a: 0.0,
-        alpha: 0.0,
-        d: 0.0,
-        theta: 0.0,
-        offset: 0.0,
-        joint_type: JointType::Revolute,
-    };
-    let mut spec = JointSpec::from_dh(&row, Convention::Modified);
+    let dh = row(0.0, 0.0, 0.0, 0.0, JointType::Revolute);
+    let mut spec = JointSpec::from_dh(&dh, Convention::Modified);
     let cases = [
         Inertial {
             mass: 0.0,
