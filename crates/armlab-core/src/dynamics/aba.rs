@@ -162,6 +162,12 @@ fn articulate_blocks(
     tau: &[f64],
     n: usize,
 ) -> Result<()> {
+    // Kept as a separate copy for speed: pass 2 has two forms, this one for long chains and
+    // `articulate_low_rank` for short ones (LOW_RANK_MAX), with the same signature and the same
+    // pivot of each joint (D_i checked, u_i) but different inner loops, each written for the
+    // chains it serves and inlined into the constant-n copies. Both are tested (tests/dynamics.rs):
+    // against the RNEA and the CRBA route on short and long chains (aba_inverts_rnea), the short
+    // form also against the reference ABA (fast_kernels_match_the_reference).
     let joints = &model.joints()[..n];
     let armatures = &model.armatures()[..n];
     let ideal = model.ideal_drives();
@@ -239,6 +245,8 @@ fn articulate_low_rank(
     tau: &[f64],
     n: usize,
 ) -> Result<()> {
+    // Kept as a separate copy for speed, beside `articulate_blocks` (see there): the short
+    // chains' form, whose composite and terms stay in registers in the constant-n copies.
     let joints = &model.joints()[..n];
     let inertias = &model.body_inertias()[..n];
     let armatures = &model.armatures()[..n];
