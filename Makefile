@@ -56,6 +56,7 @@ lint: build
 	$(BIN)/ruff format --check $(PY_DIRS)
 	$(BIN)/lint-imports --no-logo
 	$(BIN)/python tools/check_layout.py
+	$(BIN)/python -m mypy.stubtest armlab._core
 
 fmt: build
 	cargo fmt --all
