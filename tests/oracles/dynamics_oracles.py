@@ -21,6 +21,9 @@ import math
 
 import numpy as np
 
+from armlab.report.agreement import MujocoAdapter, PinocchioAdapter
+from oracles.pin_oracle import PinCoriolis
+
 
 def _motion(joint_type: str, value: float) -> np.ndarray:
     t = np.eye(4)
@@ -55,14 +58,15 @@ def joint_frame_bodies(
 # Pinocchio
 
 
-class PinDynamics:
+class PinDynamics(PinCoriolis, PinocchioAdapter):
     """A ``pin.Model`` built joint by joint with ``addJoint`` (``JointModelRZ`` / ``JointModelPZ``)
-    and ``appendBodyToJoint``; the tool point is the frame ``tool``."""
+    and ``appendBodyToJoint``, the joints ``j1``..``jn``; the tool point is the frame ``tool``.
+    The report's :class:`~armlab.report.agreement.PinocchioAdapter` computes its dynamics
+    (``mass_matrix``, ``rnea``, ``gravity``, ``aba``; here with an optional tool wrench)."""
 
     def __init__(self, robot) -> None:
         import pinocchio as pin
 
-        self.pin = pin
         self.n = robot.n
         bodies, tool = joint_frame_bodies(robot)
         model = pin.Model()
@@ -83,18 +87,18 @@ class PinDynamics:
                 pin.FrameType.OP_FRAME,
             )
         )
-        model.gravity = pin.Motion(np.asarray(robot.gravity_vector, dtype=float), np.zeros(3))
-        self.model = model
-        self.data = model.createData()
+        # Frame 0 is the universe; the adapter sets the gravity, robot.gravity_vector.
+        joint_names = [f"j{k + 1}" for k in range(robot.n)]
+        super().__init__(robot, model, joint_names=joint_names, base_frame=None)
 
     def _fext(self, q, f_tool):
         """Pinocchio's external forces: the tool wrench as a spatial force on the last joint, in its
-        local frame about its origin."""
+        local frame about its origin (``None`` without a wrench)."""
+        if f_tool is None:
+            return None
         pin = self.pin
         fext = [pin.Force.Zero() for _ in range(self.model.njoints)]
-        if f_tool is None:
-            return fext
-        pin.forwardKinematics(self.model, self.data, np.asarray(q, dtype=float))
+        pin.forwardKinematics(self.model, self.data, self.config(q))
         o = self.data.oMi[self.n]
         r, p = o.rotation, o.translation
         p_tool = r @ self.tool_in_last[:3, 3] + p
@@ -103,53 +107,28 @@ class PinDynamics:
         fext[self.n] = pin.Force(r.T @ f, r.T @ n)
         return fext
 
-    def mass_matrix(self, q):
-        m = self.pin.crba(self.model, self.data, np.asarray(q, dtype=float))
-        return np.triu(m) + np.triu(m, 1).T
-
     def rnea(self, q, qd, qdd, f_tool=None):
-        args = [np.asarray(x, dtype=float) for x in (q, qd, qdd)]
-        if f_tool is None:
-            return self.pin.rnea(self.model, self.data, *args).copy()
-        return self.pin.rnea(self.model, self.data, *args, self._fext(q, f_tool)).copy()
-
-    def gravity(self, q):
-        return self.pin.computeGeneralizedGravity(
-            self.model, self.data, np.asarray(q, dtype=float)
-        ).copy()
-
-    def coriolis(self, q, qd):
-        return self.pin.computeCoriolisMatrix(
-            self.model, self.data, np.asarray(q, dtype=float), np.asarray(qd, dtype=float)
-        ).copy()
+        return super().rnea(q, qd, qdd, self._fext(q, f_tool))
 
     def aba(self, q, qd, tau, f_tool=None):
-        args = [np.asarray(x, dtype=float) for x in (q, qd, tau)]
-        if f_tool is None:
-            return self.pin.aba(self.model, self.data, *args).copy()
-        return self.pin.aba(self.model, self.data, *args, self._fext(q, f_tool)).copy()
+        return super().aba(q, qd, tau, self._fext(q, f_tool))
 
     def inverse_mass_matrix(self, q):
-        m = self.pin.computeMinverse(self.model, self.data, np.asarray(q, dtype=float))
-        return np.triu(m) + np.triu(m, 1).T
+        m = self.pin.computeMinverse(self.model, self.data, self.config(q))
+        return self.joint_matrix(np.triu(m) + np.triu(m, 1).T)
 
     def kinetic_energy(self, q, qd):
         return float(
-            self.pin.computeKineticEnergy(
-                self.model, self.data, np.asarray(q, dtype=float), np.asarray(qd, dtype=float)
-            )
+            self.pin.computeKineticEnergy(self.model, self.data, self.config(q), self.velocity(qd))
         )
 
     def potential_energy(self, q):
-        return float(
-            self.pin.computePotentialEnergy(self.model, self.data, np.asarray(q, dtype=float))
-        )
+        return float(self.pin.computePotentialEnergy(self.model, self.data, self.config(q)))
 
     def tool_jacobian(self, q):
         """(6, n) base Jacobian of the tool point, linear rows first (``LOCAL_WORLD_ALIGNED``)."""
         pin = self.pin
-        x = np.asarray(q, dtype=float)
-        pin.computeJointJacobians(self.model, self.data, x)
+        pin.computeJointJacobians(self.model, self.data, self.config(q))
         pin.updateFramePlacements(self.model, self.data)
         return pin.getFrameJacobian(self.model, self.data, self.tool_id, pin.LOCAL_WORLD_ALIGNED)
 
@@ -205,97 +184,20 @@ def mjcf(robot) -> str:
     return "\n".join(lines) + "\n"
 
 
-class MujocoDynamics:
+class MujocoDynamics(MujocoAdapter):
     """MuJoCo's dynamics of :func:`mjcf` (or of given MJCF text whose joints are named like
-    ``joint_names`` and whose tool point is the site ``tool``), with constraints and actuation
-    disabled: ``mj_fullM``, ``mj_inverse``, ``qfrc_bias`` and ``mj_forward`` with
-    ``qfrc_applied = tau``."""
+    ``joint_names`` and whose tool point is the site ``tool``), computed by the report's
+    :class:`~armlab.report.agreement.MujocoAdapter` (constraints and actuation disabled):
+    ``mj_fullM``, ``mj_inverse``, ``qfrc_bias`` and ``mj_forward`` with ``qfrc_applied = tau``, each
+    with an optional tool wrench. Joint damping or armature is refused."""
 
     def __init__(self, robot, xml: str | None = None, joint_names=None) -> None:
-        import mujoco
-
-        self.mj = mujoco
-        self.xml = mjcf(robot) if xml is None else xml
-        m = mujoco.MjModel.from_xml_string(self.xml)
-        off = mujoco.mjtDisableBit
-        m.opt.disableflags |= int(off.mjDSBL_CONSTRAINT) | int(off.mjDSBL_ACTUATION)
-        self.model = m
-        self.data = mujoco.MjData(m)
         names = joint_names or [f"j{k + 1}" for k in range(robot.n)]
-        ids = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, s) for s in names]
-        if min(ids) < 0:
-            raise KeyError(f"joints {names} not all in the MJCF")
-        self.qadr = [int(m.jnt_qposadr[j]) for j in ids]
-        self.dadr = [int(m.jnt_dofadr[j]) for j in ids]
-        self.last_body = int(m.jnt_bodyid[ids[-1]])
-        self.site = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, "tool")
+        super().__init__(robot, mjcf(robot) if xml is None else xml, joint_names=names)
+        m = self.model
+        self.last_body = self.bodies[-1]
         if np.any(m.dof_damping != 0) or np.any(m.dof_armature != 0):
             raise ValueError("the MJCF has joint damping or armature: not rigid-body dynamics")
-
-    def _set(self, q, qd=None, qdd=None):
-        d = self.data
-        d.qpos[:] = 0.0
-        d.qvel[:] = 0.0
-        d.qacc[:] = 0.0
-        d.qfrc_applied[:] = 0.0
-        d.xfrc_applied[:] = 0.0
-        d.qpos[self.qadr] = q
-        if qd is not None:
-            d.qvel[self.dadr] = qd
-        if qdd is not None:
-            d.qacc[self.dadr] = qdd
-
-    def _tool_force(self, f_tool) -> np.ndarray:
-        """``J^T f_tool`` (nv,) after kinematics: the generalized force of the tool wrench."""
-        mj, m, d = self.mj, self.model, self.data
-        mj.mj_kinematics(m, d)
-        mj.mj_comPos(m, d)
-        out = np.zeros(m.nv)
-        f = np.asarray(f_tool, dtype=float)
-        mj.mj_applyFT(
-            m, d, f[:3].copy(), f[3:].copy(), d.site_xpos[self.site].copy(), self.last_body, out
-        )
-        return out
-
-    def mass_matrix(self, q):
-        mj, m, d = self.mj, self.model, self.data
-        self._set(q)
-        mj.mj_forward(m, d)
-        full = np.zeros((m.nv, m.nv))
-        if hasattr(d, "qM"):  # MuJoCo < 3.3.5: mj_fullM(m, out, qM)
-            mj.mj_fullM(m, full, d.qM)
-        else:
-            mj.mj_fullM(m, d, full)
-        return full[np.ix_(self.dadr, self.dadr)]
-
-    def rnea(self, q, qd, qdd, f_tool=None):
-        mj, m, d = self.mj, self.model, self.data
-        self._set(q, qd, qdd)
-        mj.mj_inverse(m, d)
-        tau = d.qfrc_inverse.copy()
-        if f_tool is not None:
-            tau -= self._tool_force(f_tool)
-        return tau[self.dadr]
-
-    def bias(self, q, qd):
-        mj, m, d = self.mj, self.model, self.data
-        self._set(q, qd)
-        mj.mj_forward(m, d)
-        return d.qfrc_bias[self.dadr].copy()
-
-    def gravity(self, q):
-        return self.bias(q, np.zeros(len(self.dadr)))
-
-    def aba(self, q, qd, tau, f_tool=None):
-        mj, m, d = self.mj, self.model, self.data
-        self._set(q, qd)
-        applied = np.zeros(m.nv)
-        applied[self.dadr] = tau
-        if f_tool is not None:
-            applied += self._tool_force(f_tool)
-        d.qfrc_applied[:] = applied
-        mj.mj_forward(m, d)
-        return d.qacc[self.dadr].copy()
 
 
 # ----------------------------------------------------------------------------------------------------

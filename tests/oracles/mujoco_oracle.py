@@ -1,59 +1,34 @@
 """MuJoCo (Todorov et al., an independent simulator) loading armlab's MJCF export.
 
-:class:`MujocoOracle` compiles ``armlab.io.mjcf.to_mjcf(robot)`` (or given MJCF text) and answers in
-armlab's conventions. MuJoCo's world frame is armlab's frame 0 in the export, so no base transform is
-needed; ``qpos`` equals armlab's ``q``; MuJoCo's Jacobians ``jacp``, ``jacr`` are stacked linear first.
-Constraints (joint limits) and actuators are disabled, so the dynamics are those of the free chain.
+:class:`MujocoOracle` is the report's :class:`~armlab.report.agreement.MujocoAdapter` compiling
+``armlab.io.mjcf.to_mjcf(robot)`` (or given MJCF text), with what the tests need beyond it. MuJoCo's
+world frame is armlab's frame 0 in the export, so no base transform is needed; ``qpos`` equals
+armlab's ``q``; MuJoCo's Jacobians ``jacp``, ``jacr`` are stacked linear first. Constraints (joint
+limits) and actuators are disabled, so the dynamics are those of the free chain.
 
 Kinematics: :meth:`fk`, :meth:`fk_all` (body i frame times ``post_i``), :meth:`jacobian` ("base", or
-"tool" = rotated into the site's axes). Dynamics: :meth:`mass_matrix` (``mj_fullM``), :meth:`rnea`
-(``mj_inverse``), :meth:`gravity_torque`, :meth:`bias` (``C qd + g``) and :meth:`aba` (``mj_forward``
-with ``qfrc_applied = tau``).
+"tool" = rotated into the site's axes). Dynamics, the adapter's: :meth:`mass_matrix` (``mj_fullM``),
+:meth:`rnea` (``mj_inverse``), :meth:`gravity_torque`, :meth:`bias` (``C qd + g``) and :meth:`aba`
+(``mj_forward`` with ``qfrc_applied = tau``); :meth:`body_inertia`.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from armlab.report.agreement import MujocoAdapter
 
-class MujocoOracle:
+
+class MujocoOracle(MujocoAdapter):
     """MuJoCo's view of an MJCF. ``robot`` supplies the joint names and the ``post`` offsets;
     ``xml`` defaults to ``to_mjcf(robot, **export_options)``."""
 
     def __init__(self, robot, xml: str | None = None, **export_options) -> None:
-        import mujoco
-
         from armlab.io.mjcf import to_mjcf
 
-        self.mj = mujoco
+        super().__init__(robot, to_mjcf(robot, **export_options) if xml is None else xml)
         self.robot = robot
-        self.xml = to_mjcf(robot, **export_options) if xml is None else xml
-        self.model = mujoco.MjModel.from_xml_string(self.xml)
-        off = mujoco.mjtDisableBit
-        self.model.opt.disableflags |= int(off.mjDSBL_CONSTRAINT) | int(off.mjDSBL_ACTUATION)
-        self.data = mujoco.MjData(self.model)
-        obj = mujoco.mjtObj
-        self.site = mujoco.mj_name2id(self.model, obj.mjOBJ_SITE, "tool")
-        joints = [mujoco.mj_name2id(self.model, obj.mjOBJ_JOINT, n) for n in robot.joint_names]
-        if min(joints) < 0:
-            raise KeyError(f"joints {robot.joint_names} not all in the MJCF")
-        self.qadr = [int(self.model.jnt_qposadr[j]) for j in joints]
-        self.dadr = [int(self.model.jnt_dofadr[j]) for j in joints]
-        self.bodies = [int(self.model.jnt_bodyid[j]) for j in joints]
         self.post = [np.asarray(j.post) for j in robot.joints]
-
-    def _set(self, q, qd=None, qdd=None) -> None:
-        d = self.data
-        d.qpos[:] = 0.0
-        d.qvel[:] = 0.0
-        d.qacc[:] = 0.0
-        d.qfrc_applied[:] = 0.0
-        d.ctrl[:] = 0.0
-        d.qpos[self.qadr] = q
-        if qd is not None:
-            d.qvel[self.dadr] = qd
-        if qdd is not None:
-            d.qacc[self.dadr] = qdd
 
     def _pose(self, pos, mat) -> np.ndarray:
         t = np.eye(4)
@@ -109,37 +84,6 @@ class MujocoOracle:
         r = r.reshape(3, 3)
         return float(m.body_mass[b]), np.array(m.body_ipos[b]), r @ np.diag(m.body_inertia[b]) @ r.T
 
-    def mass_matrix(self, q) -> np.ndarray:
-        """M(q) (n, n) from MuJoCo's sparse inertia (``mj_fullM``)."""
-        mj, m, d = self.mj, self.model, self.data
-        self._set(q)
-        mj.mj_fwdPosition(m, d)
-        full = np.zeros((m.nv, m.nv))
-        try:
-            mj.mj_fullM(m, d, full)  # recent MuJoCo (4.x here): mj_fullM(m, d, dst)
-        except TypeError:
-            mj.mj_fullM(m, full, d.qM)  # older MuJoCo: mj_fullM(m, dst, qM)
-        return full[np.ix_(self.dadr, self.dadr)]
-
-    def rnea(self, q, qd, qdd) -> np.ndarray:
-        """``tau = M qdd + C qd + g`` (n,) by ``mj_inverse`` (no passive or constraint forces)."""
-        self._set(q, qd, qdd)
-        self.mj.mj_inverse(self.model, self.data)
-        return self.data.qfrc_inverse[self.dadr].copy()
-
     def gravity_torque(self, q) -> np.ndarray:
         """g(q) (n,)."""
-        return self.rnea(q, np.zeros(len(self.qadr)), np.zeros(len(self.qadr)))
-
-    def bias(self, q, qd) -> np.ndarray:
-        """``C(q, qd) qd + g(q)`` (n,): MuJoCo's ``qfrc_bias``."""
-        self._set(q, qd)
-        self.mj.mj_forward(self.model, self.data)
-        return self.data.qfrc_bias[self.dadr].copy()
-
-    def aba(self, q, qd, tau) -> np.ndarray:
-        """Forward dynamics ``qdd`` (n,) with ``tau`` applied as generalized forces."""
-        self._set(q, qd)
-        self.data.qfrc_applied[self.dadr] = tau
-        self.mj.mj_forward(self.model, self.data)
-        return self.data.qacc[self.dadr].copy()
+        return self.gravity(q)

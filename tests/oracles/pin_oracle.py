@@ -1,15 +1,16 @@
 """Pinocchio (Carpentier et al., an independent rigid-body library) loading armlab's URDF export.
 
-:class:`PinOracle` builds a ``pin.Model`` from ``armlab.io.urdf.to_urdf(robot)`` (or any URDF text or
-file) and answers in armlab's conventions: frame 0 is the link ``base_frame`` (the URDF export's
-``base``; with its ``world`` link Pinocchio's universe is the world, so poses are re-expressed in
-frame 0), spatial vectors are linear first, joint values are armlab's ``q`` (continuous joints are
-converted to Pinocchio's ``(cos, sin)`` pair), and gravity is ``robot.gravity_vector`` given in frame 0.
+:class:`PinOracle` is the report's :class:`~armlab.report.agreement.PinocchioAdapter` (a
+``pin.Model`` from ``armlab.io.urdf.to_urdf(robot)`` or any URDF text or file, in armlab's joint
+order; continuous joints converted to Pinocchio's ``(cos, sin)`` pair; gravity
+``robot.gravity_vector`` given in frame 0) with what the tests need beyond it. Frame 0 is the link
+``base_frame`` (the URDF export's ``base``; with its ``world`` link Pinocchio's universe is the world,
+so poses are re-expressed in frame 0) and spatial vectors are linear first.
 
 Kinematics: :meth:`fk`, :meth:`fk_all`, :meth:`jacobian` ("base": ``LOCAL_WORLD_ALIGNED`` rotated into
-frame-0 axes; "tool": ``LOCAL``). Dynamics, for the same model: :meth:`mass_matrix` (CRBA),
-:meth:`rnea`, :meth:`gravity_torque`, :meth:`coriolis` (Pinocchio's Christoffel-consistent C) and
-:meth:`aba`.
+frame-0 axes; "tool": ``LOCAL``). Dynamics, for the same model: the adapter's :meth:`mass_matrix`
+(CRBA), :meth:`rnea`, :meth:`gravity_torque` and :meth:`aba`, and :meth:`coriolis` (Pinocchio's
+Christoffel-consistent C, from :class:`PinCoriolis`, which ``dynamics_oracles.PinDynamics`` shares).
 """
 
 from __future__ import annotations
@@ -18,8 +19,19 @@ from pathlib import Path
 
 import numpy as np
 
+from armlab.report.agreement import PinocchioAdapter
 
-class PinOracle:
+
+class PinCoriolis:
+    """Pinocchio's Christoffel-consistent C(q, qd) for a :class:`PinocchioAdapter`."""
+
+    def coriolis(self, q, qd) -> np.ndarray:
+        """C(q, qd) (n, n), Christoffel-consistent (``Mdot - 2C`` skew)."""
+        c = self.pin.computeCoriolisMatrix(self.model, self.data, self.config(q), self.velocity(qd))
+        return self.joint_matrix(c)
+
+
+class PinOracle(PinCoriolis, PinocchioAdapter):
     """Pinocchio's view of a URDF. ``robot`` supplies the joint names (in armlab order), the
     link-frame offsets ``post`` of the export (for :meth:`fk_all`) and the gravity; ``urdf`` is URDF text
     or a path (default: ``to_urdf(robot)``). ``tool_frame``/``base_frame`` name the URDF links of the
@@ -35,69 +47,11 @@ class PinOracle:
         base_frame: str = "base",
         post=None,
     ) -> None:
-        import pinocchio as pin
-
-        from armlab.io.urdf import to_urdf
-
-        self.pin = pin
+        super().__init__(robot, urdf, base_frame=base_frame)
         self.robot = robot
-        if urdf is None:
-            urdf = to_urdf(robot)
-        if isinstance(urdf, Path) or not str(urdf).lstrip().startswith("<"):
-            self.model = pin.buildModelFromUrdf(str(urdf))
-        else:
-            self.model = pin.buildModelFromXML(str(urdf))
-        self.data = self.model.createData()
-        self.tool_id = self._frame(tool_frame)
-        self.base_id = self._frame(base_frame)
-        self.joint_ids = [self.model.getJointId(name) for name in robot.joint_names]
-        if any(j >= self.model.njoints for j in self.joint_ids):
-            raise KeyError(f"joints {robot.joint_names} not all in {list(self.model.names)}")
+        self.tool_id = self.frame_id(tool_frame)
+        self.base_id = self.frame_id(base_frame)
         self.post = [np.asarray(j.post) for j in robot.joints] if post is None else list(post)
-        # Frame 0 in Pinocchio's universe (the URDF root): fixed, so computed once.
-        pin.framesForwardKinematics(self.model, self.data, pin.neutral(self.model))
-        self.t_u0 = self.data.oMf[self.base_id].homogeneous.copy()
-        self.model.gravity.linear = self.t_u0[:3, :3] @ np.asarray(
-            robot.gravity_vector, dtype=float
-        )
-
-    def _frame(self, name: str) -> int:
-        fid = self.model.getFrameId(name)
-        if fid >= len(self.model.frames):
-            raise KeyError(f"no frame {name!r} in {[f.name for f in self.model.frames]}")
-        return fid
-
-    # ------------------------------------------------------------------ conversions
-
-    def config(self, q) -> np.ndarray:
-        """Pinocchio's configuration vector (nq,) for armlab's ``q`` (n,)."""
-        q = np.asarray(q, dtype=float)
-        out = self.pin.neutral(self.model)
-        for qi, jid in zip(q, self.joint_ids):
-            j = self.model.joints[jid]
-            if j.nq == 2:  # continuous (revolute unbounded): cos, sin
-                out[j.idx_q : j.idx_q + 2] = np.cos(qi), np.sin(qi)
-            else:
-                out[j.idx_q] = qi
-        return out
-
-    def velocity(self, v) -> np.ndarray:
-        """Pinocchio's tangent vector (nv,) for armlab's ``qd`` (n,) (also for ``qdd``, ``tau``)."""
-        out = np.zeros(self.model.nv)
-        for vi, jid in zip(np.asarray(v, dtype=float), self.joint_ids):
-            out[self.model.joints[jid].idx_v] = vi
-        return out
-
-    def _cols(self) -> list[int]:
-        return [self.model.joints[jid].idx_v for jid in self.joint_ids]
-
-    def _joint_vector(self, v: np.ndarray) -> np.ndarray:
-        return np.asarray(v).reshape(-1)[self._cols()]
-
-    def _joint_matrix(self, m: np.ndarray) -> np.ndarray:
-        c = self._cols()
-        nv = self.model.nv
-        return np.asarray(m).reshape(nv, nv)[np.ix_(c, c)]
 
     # ------------------------------------------------------------------ kinematics
 
@@ -138,7 +92,7 @@ class PinOracle:
             j = j.reshape(6, -1)
         else:
             raise ValueError(frame)
-        return j[:, self._cols()]
+        return j[:, self.cols]
 
     # ------------------------------------------------------------------ dynamics
 
@@ -150,34 +104,6 @@ class PinOracle:
             out.append((float(y.mass), np.array(y.lever), np.array(y.inertia)))
         return out
 
-    def mass_matrix(self, q) -> np.ndarray:
-        """M(q) (n, n) by CRBA (upper triangle mirrored)."""
-        m = np.asarray(self.pin.crba(self.model, self.data, self.config(q)))
-        m = m.reshape(self.model.nv, self.model.nv)
-        m = np.triu(m) + np.triu(m, 1).T
-        return self._joint_matrix(m)
-
-    def rnea(self, q, qd, qdd) -> np.ndarray:
-        """``tau = M qdd + C qd + g`` (n,)."""
-        tau = self.pin.rnea(
-            self.model, self.data, self.config(q), self.velocity(qd), self.velocity(qdd)
-        )
-        return self._joint_vector(tau)
-
     def gravity_torque(self, q) -> np.ndarray:
         """g(q) (n,): the torque that holds the arm still."""
-        return self._joint_vector(
-            self.pin.computeGeneralizedGravity(self.model, self.data, self.config(q))
-        )
-
-    def coriolis(self, q, qd) -> np.ndarray:
-        """C(q, qd) (n, n), Christoffel-consistent (``Mdot - 2C`` skew)."""
-        c = self.pin.computeCoriolisMatrix(self.model, self.data, self.config(q), self.velocity(qd))
-        return self._joint_matrix(c)
-
-    def aba(self, q, qd, tau) -> np.ndarray:
-        """Forward dynamics ``qdd`` (n,) by the articulated-body algorithm."""
-        qdd = self.pin.aba(
-            self.model, self.data, self.config(q), self.velocity(qd), self.velocity(tau)
-        )
-        return self._joint_vector(qdd)
+        return self.gravity(q)
