@@ -37,8 +37,8 @@ use crate::model::{JointType, Model};
 use crate::spatial::{mat_tr_vec, ArticulatedInertia, Force, Motion, RigidInertia, Se3, Vec3};
 
 use super::{
-    add_subspace, along, check_call, check_result, cross_subspace, inertia_times_subspace,
-    place_frames, project, tool_wrench_in_last_frame,
+    add_subspace, along, check_inputs, check_out, check_result, check_wrench, cross_subspace,
+    inertia_times_subspace, place_frames, project, tool_wrench_in_last_frame,
 };
 
 /// Joint accelerations `qdd` (m/s^2 or rad/s^2) into `qdd` (`n` values) for torques `tau` (N or N m)
@@ -54,8 +54,9 @@ pub fn aba(
     f_tool: Option<&[f64]>,
     qdd: &mut [f64],
 ) -> Result<()> {
-    let inputs = [("q", q), ("qd", qd), ("tau", tau)];
-    let w = check_call(model, data, &inputs, f_tool, ("qdd", qdd), model.n())?;
+    check_inputs(model, data, &[("q", q), ("qd", qd), ("tau", tau)])?;
+    let w = check_wrench(f_tool)?;
+    check_out("qdd", qdd, model.n())?;
     aba_unchecked(model, data, q, qd, tau, w.as_ref(), qdd)?;
     check_result("qdd", qdd)
 }

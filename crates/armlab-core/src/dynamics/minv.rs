@@ -14,7 +14,7 @@ use crate::math::cholesky_solve_in_place;
 
 use super::crba::crba_unchecked;
 use super::rnea::{add_drive, rnea_unchecked};
-use super::{check_call, check_inputs, check_out, check_result};
+use super::{check_inputs, check_out, check_result, check_wrench};
 
 /// `M(q)^-1` (n x n, row-major) into `out` (`n * n` values).
 pub fn inverse_mass_matrix(
@@ -41,8 +41,9 @@ pub fn forward_dynamics_crba(
     qdd: &mut [f64],
 ) -> Result<()> {
     let n = model.n();
-    let inputs = [("q", q), ("qd", qd), ("tau", tau)];
-    let w = check_call(model, data, &inputs, f_tool, ("qdd", qdd), n)?;
+    check_inputs(model, data, &[("q", q), ("qd", qd), ("tau", tau)])?;
+    let w = check_wrench(f_tool)?;
+    check_out("qdd", qdd, n)?;
     // b = RNEA(q, qd, 0, f_tool) = C qd + g + tau_f(qd) - J^T f_tool; the right-hand side is tau - b.
     rnea_unchecked(model, data, q, Some(qd), None, w.as_ref(), qdd);
     add_drive(model, Some(qd), None, qdd);

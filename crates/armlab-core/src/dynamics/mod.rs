@@ -174,6 +174,10 @@ pub(crate) fn tool_wrench_in_last_frame(model: &Model, frames: &[Se3], w: &Force
     t.inv_act_force(&at_origin)
 }
 
+// The entry points call `check_inputs`, `check_wrench` and `check_out` one by one: one helper
+// doing all three cost the RNEA 15 and the ABA 30 instructions a call (their kernels were compiled
+// less well; bench/instructions.sh).
+
 /// Checks the workspace and the joint-space inputs: `n` finite values each.
 #[inline]
 pub(crate) fn check_inputs(model: &Model, data: &Data, inputs: &[(&str, &[f64])]) -> Result<()> {
@@ -183,23 +187,6 @@ pub(crate) fn check_inputs(model: &Model, data: &Data, inputs: &[(&str, &[f64])]
         check_finite(what, x)?;
     }
     Ok(())
-}
-
-/// The checks of an entry point with joint-space `inputs`, an optional tool wrench and an output
-/// `out` of `len` values, in that order; returns the wrench.
-#[inline]
-pub(crate) fn check_call(
-    model: &Model,
-    data: &Data,
-    inputs: &[(&str, &[f64])],
-    f_tool: Option<&[f64]>,
-    (what, out): (&str, &[f64]),
-    len: usize,
-) -> Result<Option<Force>> {
-    check_inputs(model, data, inputs)?;
-    let w = check_wrench(f_tool)?;
-    check_out(what, out, len)?;
-    Ok(w)
 }
 
 /// Checks an optional tool wrench (6 finite values `[f; n]`).

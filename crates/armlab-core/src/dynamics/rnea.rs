@@ -39,8 +39,8 @@ use crate::model::Model;
 use crate::spatial::{cross3, mat_tr_vec, Force, Motion};
 
 use super::{
-    add_subspace, carry_motion, check_call, check_inputs, check_out, check_result, cross_subspace,
-    gravity_acceleration, place_frames, project, tool_wrench_in_last_frame,
+    add_subspace, carry_motion, check_inputs, check_out, check_result, check_wrench,
+    cross_subspace, gravity_acceleration, place_frames, project, tool_wrench_in_last_frame,
 };
 
 /// Joint torques `tau = M(q) qdd + C(q, qd) qd + g(q) + tau_f(qd) - J^T f_tool` (N m or N per joint)
@@ -77,14 +77,9 @@ pub fn rnea_with(
     tau: &mut [f64],
     drive: bool,
 ) -> Result<()> {
-    let w = check_call(
-        model,
-        data,
-        &[("q", q), ("qd", qd), ("qdd", qdd)],
-        f_tool,
-        ("tau", tau),
-        model.n(),
-    )?;
+    check_inputs(model, data, &[("q", q), ("qd", qd), ("qdd", qdd)])?;
+    let w = check_wrench(f_tool)?;
+    check_out("tau", tau, model.n())?;
     rnea_unchecked(model, data, q, Some(qd), Some(qdd), w.as_ref(), tau);
     if drive {
         add_drive(model, Some(qd), Some(qdd), tau);
