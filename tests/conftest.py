@@ -38,6 +38,8 @@ _NEEDS = {
     ),
     "browser": re.compile(r"playwright|chromium|headless"),
     "cluster": re.compile(r"LocalCluster|\bdask\b|DaskRunner|distributed|--dask"),
+    # the whole demo, the whole report and figure-writing commands take seconds to tens of seconds
+    "slow": re.compile(r"build_report\(|\"demo\"|'demo'|armlab demo|--plot\b"),
 }
 _module_peer_names: dict[str, dict[str, set[str]]] = {}
 

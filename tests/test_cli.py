@@ -101,6 +101,7 @@ def test_demo_runs_as_a_program(tmp_path):
         assert f"wrote {tmp_path / name}" in words
 
 
+@pytest.mark.slow
 def test_simulate_command_metrics_match_the_api(tmp_path):
     robot = armlab.load("prrr")
     r = run("simulate", "prrr", "--json", "--duration", "1", "--save", str(tmp_path / "run.npz"))

@@ -38,6 +38,7 @@ def prrr():
     return armlab.load("prrr")
 
 
+@pytest.mark.slow
 def test_fk_and_jacobian_python_match_the_core(prrr, rng):
     fk = generated(run("prrr", "--what", "fk", "--format", "python").output, "fk")
     jac = generated(run("prrr", "--what", "jacobian", "--format", "python").output, "jacobian")
@@ -47,6 +48,7 @@ def test_fk_and_jacobian_python_match_the_core(prrr, rng):
         np.testing.assert_allclose(jac(q), prrr.jacobian(q), atol=1e-12)
 
 
+@pytest.mark.slow
 def test_locked_jacobian_keeps_the_free_columns(prrr, rng):
     res = run("prrr", "--what", "jacobian", "--lock", "1,2=0.4", "--format", "python")
     assert res.exit_code == 0, res.output
@@ -77,6 +79,7 @@ def test_reduced_dynamics_python_match_the_core(prrr, rng):
         )
 
 
+@pytest.mark.slow
 def test_symbols_latex_and_markdown(prrr):
     res = run("prrr", "--what", "mass", "--lock", "d1,theta2", "--symbols")
     assert res.exit_code == 0, res.output

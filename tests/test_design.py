@@ -458,6 +458,7 @@ def test_combine_equals_trimesh_of_disjoint_boxes(parts):
     np.testing.assert_allclose(c.inertia, union.moment_inertia, rtol=0, atol=1e-9 * scale)
 
 
+@pytest.mark.slow
 @settings(max_examples=40, deadline=None)
 @given(st.lists(specs(diameters=False), min_size=1, max_size=4))
 def test_combine_equals_trimesh_of_disjoint_shapes(parts):
@@ -759,6 +760,7 @@ def _gravity_loads(prrr, links, q) -> np.ndarray:
     return tau
 
 
+@pytest.mark.slow
 def test_prrr_effort_limits_cover_twice_the_static_loads(prrr, prrr_links):
     joints = prrr["joint"]
     lo3, hi3 = joints[2]["limits"]

@@ -58,6 +58,7 @@ def test_pick_and_place_reaches_each_point_and_carries_the_payload():
     assert hold_full - hold_empty == pytest.approx(2.0 * 9.81, rel=0.05)
 
 
+@pytest.mark.slow
 def test_scenario_command(tmp_path):
     from typer.testing import CliRunner
 

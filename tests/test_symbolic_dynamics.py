@@ -60,6 +60,7 @@ def check_against_core(robot, dyn, count=15, seed=0):
         assert relative_error(t, robot.kinetic_energy(q, qd)) <= TOL
 
 
+@pytest.mark.slow
 def test_prrr_matches_the_core():
     robot = armlab.load("prrr")
     check_against_core(robot, SymbolicDynamics.from_robot(robot, simplify=False))
@@ -94,6 +95,7 @@ def random_robot(seed: int, convention: str, n: int = 3):
     )
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("convention", ["modified", "standard"])
 def test_random_chains_match_the_core(convention):
     """A random 3-joint chain (one prismatic joint, random DH, masses, CoMs, inertias in random

@@ -209,6 +209,7 @@ def test_link_transforms_equal_report(prrr):
         assert is_zero(ours - printed)
 
 
+@pytest.mark.slow
 def test_report_jacobian_needs_sigma7_sigma8(prrr):
     assert {R.sigma7, R.sigma8} <= R.J_PRINTED.free_symbols
     solutions = R.solve_undefined_sigmas(prrr.jacobian())
@@ -267,6 +268,7 @@ def test_jacobian_is_derivative_of_fk(prrr):
         assert is_zero(jac[3:, i] - _vee(s))
 
 
+@pytest.mark.slow
 def test_tool_jacobian_is_body_derivative(prrr):
     t = prrr.tool_transform()
     p, rot = t[:3, 3], t[:3, :3]
@@ -316,6 +318,7 @@ def test_link_transforms_match_numeric_frames(prrr_numeric):
             np.testing.assert_allclose(f(q), frame, atol=TOL, rtol=0)
 
 
+@pytest.mark.slow
 def test_batch_evaluation(prrr_numeric):
     chain = prrr_numeric.chain
     qs = random_q(np.random.default_rng(3), prrr_numeric.limits, 6)
@@ -393,6 +396,7 @@ FK_TOL = 1e-10
 FD_TOL = 1e-7
 
 
+@pytest.mark.slow
 @settings(max_examples=60, deadline=None)
 @given(dh_chains())
 def test_random_chains_fk_and_jacobian(chain_data):
@@ -462,6 +466,7 @@ def test_joint_variable_slot_must_be_zero():
         SymbolicChain.from_dh([{"joint_type": "spherical"}], "modified")
 
 
+@pytest.mark.slow
 def test_outputs(prrr):
     src = prrr.to_python("jacobian", name="prrr_jacobian")
     namespace: dict = {}
