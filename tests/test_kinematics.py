@@ -238,12 +238,6 @@ def test_ints_and_non_contiguous_arrays_are_accepted():
     )
 
 
-def test_unknown_jacobian_frame():
-    robot = armlab.load("prrr")
-    with pytest.raises(armlab.ArgumentError, match='expected "base" or "tool"'):
-        robot.jacobian([0, 0, 0, 0], frame="wrist")
-
-
 def test_singular_values_take_the_jacobian_frames_only():
     """Only frames 0 and the tool: a "world" Jacobian would have to include robot.base."""
     robot = armlab.load("prrr")
@@ -256,15 +250,15 @@ def test_singular_values_take_the_jacobian_frames_only():
         armlab.kinematics.singular_values(robot, q, frame="world")
 
 
-@pytest.mark.xfail(
-    reason="the core takes 'world' for 'base' (crates/armlab-py/src/lib.rs, the Jacobian frame "
-    "parser), without robot.base; asked to reject it there",
-    strict=False,
-)
-def test_jacobian_rejects_a_world_frame():
+def test_jacobian_takes_base_and_tool_only():
+    """A "world" Jacobian would have to include robot.base, which the compiled model does not
+    hold: it and the former aliases are refused, naming the two frames."""
     robot = armlab.load("prrr")
-    with pytest.raises(armlab.ArgumentError, match='expected "base" or "tool"'):
-        robot.jacobian([0, 0, 0, 0], frame="world")
+    for frame in ("world", "0", "body", "end", "wrist"):
+        with pytest.raises(armlab.ArgumentError, match='expected "base" .* or "tool"'):
+            robot.jacobian([0, 0, 0, 0], frame=frame)
+        with pytest.raises(armlab.ArgumentError, match='expected "base" .* or "tool"'):
+            robot.jacobian_dot_qd([0, 0, 0, 0], [0, 0, 0, 0], frame=frame)
 
 
 def test_check_limits_reports_joint_and_amount():

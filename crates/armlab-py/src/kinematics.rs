@@ -92,7 +92,8 @@ model_method! {
     ///
     /// Arguments:
     ///   q: joint values (m, rad), shape (n,), or (N, n) for a batch.
-    ///   frame: "base" (also "world", "0") or "tool" (also "body", "end").
+    ///   frame: "base" or "tool" (a world-frame Jacobian is blockdiag(R_W0, R_W0) J with R_W0 the
+    ///   rotation of robot.base).
     ///   out: optionally, a float64 C-contiguous array of the result's shape to write into and
     ///     return instead of a new one; it must not share memory with q.
     ///

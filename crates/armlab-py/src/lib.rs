@@ -41,10 +41,11 @@ fn se3_from(what: &str, m: &[f64]) -> PyResult<Se3> {
 
 pub(crate) fn parse_frame(frame: &str) -> PyResult<JacobianFrame> {
     match frame {
-        "base" | "world" | "0" => Ok(JacobianFrame::Base),
-        "tool" | "body" | "end" => Ok(JacobianFrame::Tool),
+        "base" => Ok(JacobianFrame::Base),
+        "tool" => Ok(JacobianFrame::Tool),
+        // "world" would have to include robot.base, which the compiled model does not hold
         other => Err(ArgumentError::new_err(format!(
-            "frame: expected \"base\" or \"tool\", got {other:?}"
+            "frame: expected \"base\" (frame 0) or \"tool\" (the tool frame P), got {other:?}"
         ))),
     }
 }
