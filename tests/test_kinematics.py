@@ -273,3 +273,28 @@ def test_check_limits_reports_joint_and_amount():
     # FK still computes outside the limits
     assert robot.fk([0.7, 0.0, 0.0, 0.0]).shape == (4, 4)
     assert list(robot.within_limits(np.array([[0.3, 0, 0, 0], [0.7, 0, 0, 0]]))) == [True, False]
+
+
+@pytest.mark.parametrize("tol", [float("nan"), -1e-3, "a", None, float("inf")])
+def test_a_limit_tolerance_that_is_not_a_number_above_zero_is_refused(tol):
+    """A NaN tolerance would make every comparison False and switch the checks off."""
+    robot = armlab.load("prrr")
+    for check in (robot.check_limits, robot.within_limits, robot.require_within_limits):
+        with pytest.raises(armlab.ArgumentError, match="tol: expected a"):
+            check([0.7, 0.0, 0.0, 0.0], tol=tol)
+
+
+def test_random_q_counts_and_extreme_limits():
+    robot = armlab.Robot.from_dh(
+        [dict(type="prismatic"), dict(type="revolute")],
+        limits=[[-1e308, 1e308], [-0.5, 0.5]],
+    )
+    qs = robot.random_q(1000, seed=1)
+    assert np.isfinite(qs).all() and (np.abs(qs[:, 1]) <= 0.5).all()
+    assert qs[:, 0].min() < -1e306 and qs[:, 0].max() > 1e306  # spread over the whole range
+    assert robot.random_q(np.int64(3), seed=np.int64(2)).shape == (3, 2)
+    for bad in ("a", -1, 2.5, True):
+        with pytest.raises(armlab.ArgumentError, match="count: expected an integer >= 0"):
+            robot.random_q(bad)
+    with pytest.raises(armlab.ArgumentError, match="seed: expected an integer >= 0"):
+        robot.random_q(2, seed="a")

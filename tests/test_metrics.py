@@ -119,3 +119,31 @@ def test_rows_and_dict_name_the_joints_and_units(slider):
     }
     row = m.rows()[0]
     assert row[0] == "x" and row[1].endswith(" m") and row[6].endswith(" N")
+
+
+@pytest.mark.parametrize(
+    "kwargs, message",
+    [
+        (dict(band=float("nan")), "band: expected a number >= 0 and <= 1"),
+        (dict(band=-0.1), "band: expected a number >= 0 and <= 1"),
+        (dict(band=0.0), "band: expected a fraction of the step > 0"),
+        (dict(band="2 %"), "band: expected a number"),
+        (dict(t_step=float("nan")), r"t_step\[0\] is NaN"),
+        (dict(t_step=[0.1, 0.2]), "t_step: expected one time or 1"),
+    ],
+)
+def test_bad_metric_options_name_the_argument(slider, kwargs, message):
+    t = np.linspace(0.0, 1.0, 101)
+    run = _run(slider, t, np.minimum(t * 2, 1.0), np.ones_like(t))
+    with pytest.raises(armlab.ArmlabError, match=message):
+        armlab.step_metrics(run, **kwargs)
+    with pytest.raises(armlab.ArgumentError, match="traj: expected a Trajectory"):
+        armlab.step_metrics(None)
+
+
+def test_numpy_scalars_are_numbers(slider):
+    t = np.linspace(0.0, 1.0, 101)
+    run = _run(slider, t, np.minimum(t * 2, 1.0), np.ones_like(t))
+    a = armlab.step_metrics(run, band=0.05, t_step=0.0)
+    b = armlab.step_metrics(run, band=np.float32(0.05), t_step=np.array(0.0))
+    assert a.settling_time[0] == pytest.approx(b.settling_time[0], abs=1e-6)

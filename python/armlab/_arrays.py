@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+import numbers
+import operator
 from typing import Any
 
 import numpy as np
 
-from armlab.errors import ShapeError
+from armlab.errors import ArgumentError, ShapeError
 
 _F64 = np.dtype(np.float64)
 
@@ -60,3 +62,38 @@ def matrix(x: Any, shape: tuple[int, ...], what: str) -> np.ndarray:
         raise ShapeError(f"{what}: expected shape {shape}, got {a.shape}")
     check_finite(a, what)
     return a
+
+
+def real(x: Any, what: str, *, low: float = -np.inf, high: float = np.inf, unit: str = "") -> float:
+    """``x`` as a finite float within ``[low, high]``: any real number (Python or numpy scalar, or a
+    0-d array; not a bool); raises :class:`~armlab.errors.ArgumentError` naming ``what``, the range
+    and what was given."""
+    value = x.item() if isinstance(x, np.ndarray) and x.ndim == 0 else x
+    shown = f" ({unit})" if unit else ""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
+        raise ArgumentError(f"{what}: expected a number{shown}, got {type(x).__name__} {x!r}")
+    f = float(value)
+    if not (low <= f <= high):  # False for NaN as well
+        lo = "" if low == -np.inf else f">= {low:g}"
+        hi = "" if high == np.inf else f"<= {high:g}"
+        bounds = " and ".join(b for b in (lo, hi) if b) or "finite"
+        raise ArgumentError(f"{what}: expected a number {bounds}{shown}, got {x!r}")
+    if not np.isfinite(f):
+        raise ArgumentError(f"{what}: expected a finite number{shown}, got {x!r}")
+    return f
+
+
+def count(x: Any, what: str, *, low: int = 0) -> int:
+    """``x`` as an int >= ``low`` (a Python or numpy integer, not a bool or a float); raises
+    :class:`~armlab.errors.ArgumentError` naming ``what``."""
+    if isinstance(x, (bool, np.bool_)):
+        raise ArgumentError(f"{what}: expected an integer >= {low}, got {x!r}")
+    try:
+        k = operator.index(x)
+    except TypeError:
+        raise ArgumentError(
+            f"{what}: expected an integer >= {low}, got {type(x).__name__} {x!r}"
+        ) from None
+    if k < low:
+        raise ArgumentError(f"{what}: expected an integer >= {low}, got {k}")
+    return k

@@ -413,6 +413,7 @@ class Robot:
         how much; an empty list when all are within. Batches (N, n) report the row too."""
         q = _arrays.joint_array(q, self.n)
         _arrays.check_finite(q, "q")
+        tol = _arrays.real(tol, "tol", low=0.0, unit="m or rad")
         rows = q.reshape(-1, self.n)
         out = []
         for r, row in enumerate(rows):
@@ -441,19 +442,26 @@ class Robot:
     def within_limits(self, q: Any, *, tol: float = 0.0) -> np.ndarray | bool:
         """True where ``q`` respects every limit: a bool for (n,), a (N,) bool array for a batch."""
         q = _arrays.joint_array(q, self.n)
+        tol = _arrays.real(tol, "tol", low=0.0, unit="m or rad")
         ok = (q >= self.limits[:, 0] - tol) & (q <= self.limits[:, 1] + tol)
         return bool(ok.all()) if q.ndim == 1 else ok.all(axis=1)
 
-    def random_q(self, count: int | None = None, *, seed: int | None = None) -> np.ndarray:
+    def random_q(
+        self, count: int | None = None, *, seed: int | np.random.Generator | None = None
+    ) -> np.ndarray:
         """Uniform random joint values within the limits (infinite limits sample +-pi rad or +-1 m):
-        (n,) or (count, n)."""
+        (n,) or (count, n). ``seed``: an integer >= 0, a numpy Generator (drawn from) or None."""
+        if not isinstance(seed, (type(None), np.random.Generator, np.random.SeedSequence)):
+            seed = _arrays.count(seed, "seed")
         rng = np.random.default_rng(seed)
         lo, hi = self.limits[:, 0].copy(), self.limits[:, 1].copy()
         span = np.where(np.array(self.joint_types) == "prismatic", 1.0, math.pi)
         lo = np.where(np.isfinite(lo), lo, -span)
         hi = np.where(np.isfinite(hi), hi, span)
-        shape = (self.n,) if count is None else (count, self.n)
-        return rng.uniform(lo, hi, size=shape)
+        shape = (self.n,) if count is None else (_arrays.count(count, "count"), self.n)
+        # uniform on [lo, hi] as lo + (hi - lo) u overflows for limits near +-1e308: halves first
+        u = rng.random(shape)
+        return 2.0 * (0.5 * lo + u * (0.5 * hi - 0.5 * lo))
 
     def pose(self, name: str) -> np.ndarray:
         """A named configuration (n,) in SI, e.g. ``robot.pose("home")``; :class:`ModelError` naming

@@ -20,6 +20,9 @@ from typing import Any
 
 import numpy as np
 
+from armlab import _arrays
+from armlab.errors import ArgumentError, ShapeError
+
 __all__ = ["StepMetrics", "step_metrics", "tracking_rms"]
 
 FIELDS = (
@@ -122,10 +125,29 @@ def _first_crossing(t: np.ndarray, x: np.ndarray, level: float) -> float:
     return float(t[k - 1] + w * (t[k] - t[k - 1]))
 
 
+def _step_times(t_step: Any, n: int) -> np.ndarray:
+    """``t_step`` (s) as n finite times: one value for every joint or one per joint."""
+    a = _arrays.as_f64(t_step, "t_step").reshape(-1)
+    if a.size == 1:
+        a = np.full(n, a[0])
+    if a.size != n:
+        raise ShapeError(f"t_step: expected one time or {n} (one per joint), got {a.size}")
+    _arrays.check_finite(a, "t_step")
+    return a
+
+
 def step_metrics(traj: Any, *, band: float = 0.02, t_step: Any = None) -> StepMetrics:
     """Step-response metrics per joint of ``traj``. The step time of each joint is the first sample
     where its reference changes (or ``t_step``, s, one value or n); the final reference is the last
-    one. ``band``: the settling band as a fraction of the step (0.02 = 2 %)."""
+    one. ``band``: the settling band as a fraction of the step, in (0, 1] (0.02 = 2 %)."""
+    for attr in ("t", "q", "q_ref", "tau", "qd", "robot"):
+        if not hasattr(traj, attr):
+            raise ArgumentError(
+                f"traj: expected a Trajectory (from armlab.simulate), got {type(traj).__name__}"
+            )
+    band = _arrays.real(band, "band", low=0.0, high=1.0)
+    if band == 0.0:
+        raise ArgumentError("band: expected a fraction of the step > 0 (0.02 = 2 %), got 0")
     t, q, r, tau, qd = traj.t, traj.q, traj.q_ref, traj.tau, traj.qd
     n = q.shape[1]
     out = {f: np.full(n, np.nan) for f in FIELDS}
@@ -133,7 +155,7 @@ def step_metrics(traj: Any, *, band: float = 0.02, t_step: Any = None) -> StepMe
     out["energy"] = (np.abs(tau * qd) * dt[:, None]).sum(axis=0)
     out["peak_effort"] = np.abs(tau).max(axis=0)
     out["tracking_rms"] = np.sqrt(np.mean((r - q) ** 2, axis=0))
-    ts_given = None if t_step is None else np.broadcast_to(np.asarray(t_step, float), (n,))
+    ts_given = None if t_step is None else _step_times(t_step, n)
     for i in range(n):
         final = r[-1, i]
         if ts_given is not None:
