@@ -16,22 +16,15 @@ import pytest
 import sympy as sp
 
 import armlab
+from armlab.report.examples import REDUCED_SYMBOLS
 from armlab.symbolic.dynamics import SymbolicDynamics
 
 TOL = 1e-10
 
-# The report's symbols for its reduced model: its link 1 is armlab's link 3 (the forearm, CoM at
-# lg1 along y3), its link 2 is armlab's link 4 (the end effector, CoM at lg2 along x4).
-REPORT_SYMBOLS = {
-    "joint[2].a": "l3",
-    "joint[3].d": "d4",
-    "link[2].mass": "m1",
-    "link[3].mass": "m2",
-    "link[2].com": (0, "lg1", 0),
-    "link[3].com": ("lg2", 0, 0),
-    "link[2].inertia": ("I11", "I12", "I13"),
-    "link[3].inertia": ("I21", "I22", "I23"),
-}
+# The report's symbols for its reduced model (the map the HTML report uses): its link 1 is armlab's
+# link 3 (the forearm, CoM at lg1 along y3), its link 2 is armlab's link 4 (the end effector, CoM at lg2
+# along x4).
+REPORT_SYMBOLS = REDUCED_SYMBOLS
 REPORT_VALUES = dict(
     l3=0.5, d4=0.5, m1=2.8, m2=4.1, lg1=0.3, lg2=0.35,
     I11=0.06, I12=0.01, I13=0.06, I21=0.02, I22=0.07, I23=0.06,
