@@ -55,12 +55,34 @@ pub struct Data {
     pub frames4: Vec<Se34>,
     /// The batch kernels' forces of [`crate::batch::LANES`] states at once.
     pub f4: Vec<Force4>,
+    /// Every joint's value `q_full = G q + b` of a model with mimic joints (`nb` values).
+    pub q_full: Vec<f64>,
+    /// Every joint's rate `G qd` (`nb` values).
+    pub qd_full: Vec<f64>,
+    /// Every joint's acceleration `G qdd` (`nb` values).
+    pub qdd_full: Vec<f64>,
+    /// A torque on every joint before the reduction `G^T` (`nb` values).
+    pub tau_full: Vec<f64>,
+    /// An `nb x nb` matrix, row-major (the mass or Coriolis matrix of every joint, before `G^T . G`).
+    pub mass_full: Vec<f64>,
+    /// Per body: the linear velocity of its joint origin (the tree's `Jdot qd`).
+    pub lin_vel: Vec<Vec3>,
+    /// Per body: the classical linear acceleration of its joint origin.
+    pub lin_acc: Vec<Vec3>,
+    /// Per body: its angular acceleration.
+    pub ang_acc: Vec<Vec3>,
+    /// Per body: a spatial velocity (the tree algorithms' `v_i`).
+    pub v: Vec<Motion>,
+    /// Per body: a spatial acceleration (the tree algorithms' `a_i`).
+    pub a: Vec<Motion>,
 }
 
 impl Data {
     /// A workspace for `model`.
     pub fn new(model: &Model) -> Self {
-        let n = model.n();
+        // Every per-joint buffer holds all nb joints (mimics included); the reduced quantities
+        // (n <= nb values) fit in them.
+        let n = model.nb();
         Data {
             joint_frames: vec![Se3::identity(); n],
             omega: vec![Vec3::zeros(); n],
@@ -83,13 +105,23 @@ impl Data {
             tmp: vec![0.0; n],
             frames4: vec![Se34::default(); n],
             f4: vec![Force4::default(); n],
+            q_full: vec![0.0; n],
+            qd_full: vec![0.0; n],
+            qdd_full: vec![0.0; n],
+            tau_full: vec![0.0; n],
+            mass_full: vec![0.0; n * n],
+            lin_vel: vec![Vec3::zeros(); n],
+            lin_acc: vec![Vec3::zeros(); n],
+            ang_acc: vec![Vec3::zeros(); n],
+            v: vec![Motion::zero(); n],
+            a: vec![Motion::zero(); n],
         }
     }
 
     /// Checks that this workspace was sized for a model of `model.n()` joints.
     #[inline]
     pub fn check_fits(&self, model: &Model) -> Result<()> {
-        let n = model.n();
+        let n = model.nb();
         let ok = self.joint_frames.len() == n
             && self.omega.len() == n
             && self.parent_frames.len() == n
@@ -110,7 +142,17 @@ impl Data {
             && self.factor.len() == n * n
             && self.tmp.len() == n
             && self.frames4.len() == n
-            && self.f4.len() == n;
+            && self.f4.len() == n
+            && self.q_full.len() == n
+            && self.qd_full.len() == n
+            && self.qdd_full.len() == n
+            && self.tau_full.len() == n
+            && self.mass_full.len() == n * n
+            && self.lin_vel.len() == n
+            && self.lin_acc.len() == n
+            && self.ang_acc.len() == n
+            && self.v.len() == n
+            && self.a.len() == n;
         if !ok {
             return Err(self.misfit(n));
         }
@@ -122,7 +164,7 @@ impl Data {
     fn misfit(&self, n: usize) -> Error {
         Error::DimensionMismatch {
             what: "data".to_string(),
-            expected: format!("a workspace made by Data::new for a model of {n} joints"),
+            expected: format!("a workspace made by Data::new for a model of {n} moving joints"),
             got: format!("a workspace for {} joints", self.joint_frames.len()),
         }
     }

@@ -26,5 +26,5 @@ pub use data::Data;
 pub use dh::{Convention, DhRow};
 pub use error::{Error, Result};
 pub use kinematics::JacobianFrame;
-pub use model::{Inertial, JointSpec, JointType, Model, ModelBuilder};
+pub use model::{Coupling, Frame, Inertial, JointSpec, JointType, Model, ModelBuilder};
 pub use spatial::Se3;

@@ -1,11 +1,26 @@
 //! The immutable robot model, built and validated by [`ModelBuilder`].
 //!
-//! A model is a serial chain of `n` joints. Joint i has a fixed placement in the *joint frame* of joint
-//! i-1 (frame 0 for the first), a motion about (revolute) or along (prismatic) its own z axis, and a fixed
-//! transform from its joint frame to its *link frame* (the DH frame i). With the modified DH convention the
-//! two frames coincide; with the standard convention the link frame sits at the next joint; a URDF chain
-//! puts it where the URDF's link frame is. Inertial parameters are given in link frames and stored in
-//! joint frames, where the algorithms work.
+//! A model is a **kinematic tree** of moving joints with a fixed base (Featherstone 2008, sec. 4.1.2).
+//! Joint i carries body i; its parent `λ(i)` is an earlier joint (or the base), so the joints are in
+//! topological order and a serial chain is the tree with `λ(i) = i - 1`. Joint i has a fixed placement
+//! in the *joint frame* of `λ(i)` (frame 0 for the base), a motion about (revolute) or along
+//! (prismatic) its own z axis, and a fixed transform from its joint frame to its *link frame* (the DH
+//! frame i). With the modified DH convention the two frames coincide; with the standard convention the
+//! link frame sits at the next joint; a URDF puts it where the URDF's link frame is. Inertial
+//! parameters are given in link frames and stored in joint frames, where the algorithms work.
+//!
+//! **Named frames.** Every frame has a name, in this order (the order of `fk_all`): the base (frame
+//! 0), the link frame of each joint's body, the tool, then any extra frame fixed to a body or to the
+//! base (a merged fixed joint's frame, a flange, a camera, a fingertip site).
+//!
+//! **Mimic joints.** A joint may be coupled to another, `q_j = multiplier q_s + offset` (URDF
+//! `<mimic>`, an MJCF joint equality); it is then not a coordinate of its own. The model's `n()`
+//! independent coordinates `q` give all `nb()` joint values as `q_full = G q + b`, with `G` the
+//! `nb x n` coupling matrix (one non-zero entry a row) and `b` the offsets; velocities and
+//! accelerations map by `G` alone. The dynamics are those of the reduced system: `tau = G^T
+//! tau_full`, `M = G^T M_full G`, `C = G^T C_full G`, `g = G^T g_full`, Jacobians `J = J_full G`,
+//! as in Pinocchio 3's mimic joints. A mimic of a mimic is resolved to the independent joint at the
+//! end of the chain of couplings.
 
 use crate::dh::{Convention, DhRow};
 use crate::error::{Error, Result};
@@ -199,7 +214,9 @@ impl Drive {
 pub struct Joint {
     /// Revolute or prismatic.
     pub joint_type: JointType,
-    /// Pose of this joint's frame (at zero motion) in the previous joint frame (frame 0 for the first).
+    /// `λ(i)`: the joint whose body this joint's body hangs from (`None`: the base).
+    pub parent: Option<usize>,
+    /// Pose of this joint's frame (at zero motion) in the parent's joint frame (frame 0 for the base).
     pub placement: Se3,
     /// Added to q before the motion, m or rad.
     pub offset: f64,
@@ -217,7 +234,34 @@ pub struct Joint {
     pub drive: Drive,
 }
 
-/// An immutable, validated serial-chain model.
+/// How one joint's value follows from the independent coordinates: `q_full[j] = multiplier
+/// q[index] + offset` (an independent joint: `multiplier = 1`, `offset = 0`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Coupling {
+    /// The independent coordinate this joint follows.
+    pub index: usize,
+    /// `dq_j / dq_index`.
+    pub multiplier: f64,
+    /// m or rad.
+    pub offset: f64,
+    /// Whether the joint is a mimic (not a coordinate of its own).
+    pub mimic: bool,
+}
+
+/// A named frame fixed to a body (or to the base).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Frame {
+    /// Its name (unique in the model).
+    pub name: String,
+    /// The joint whose body carries it (`None`: the base).
+    pub joint: Option<usize>,
+    /// Its pose in that joint's frame (frame 0 for the base).
+    pub placement: Se3,
+    /// Its pose in that body's link frame (frame 0 for the base), as given.
+    pub in_link: Se3,
+}
+
+/// An immutable, validated kinematic tree (a serial chain is the tree with `λ(i) = i - 1`).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Model {
     joints: Vec<Joint>,
@@ -227,30 +271,133 @@ pub struct Model {
     armatures: Vec<f64>,
     /// Whether every drive is ideal (no friction, no rotor inertia).
     ideal_drives: bool,
-    /// Tool pose in the last joint frame.
+    /// Tool pose in the joint frame of `tool_joint`.
     tool_in_joint: Se3,
-    /// Tool pose in the last link frame, as given.
+    /// Tool pose in the link frame of `tool_joint`, as given.
     tool_in_link: Se3,
+    /// The joint whose body carries the tool.
+    tool_joint: usize,
     gravity: Vec3,
+    /// Every named frame: base, link frames, tool, extras.
+    frames: Vec<Frame>,
+    /// Each joint's coupling to the independent coordinates.
+    couplings: Vec<Coupling>,
+    /// The joint of each independent coordinate.
+    independent: Vec<usize>,
+    /// For each joint, its support: the joints from the base to it, root first (Featherstone's
+    /// `κ(i)`), it included.
+    supports: Vec<Vec<usize>>,
+    /// `λ(i) = i - 1` for every joint, no mimic joint and the tool on the last body: the chain fast
+    /// paths apply.
+    chain: bool,
 }
 
 impl Model {
-    /// Number of joints.
+    /// Number of independent coordinates (the length of `q`): the joints that are not mimics.
     #[inline]
     pub fn n(&self) -> usize {
+        self.independent.len()
+    }
+    /// Number of moving joints (bodies), mimics included: `n()` when there is no mimic joint.
+    #[inline]
+    pub fn nb(&self) -> usize {
         self.joints.len()
     }
-    /// The joints, base to tip.
+    /// The moving joints in topological order (each after its parent).
     #[inline]
     pub fn joints(&self) -> &[Joint] {
         &self.joints
     }
-    /// Tool pose in the last joint frame.
+    /// Whether the model is a plain serial chain (`λ(i) = i - 1`, no mimic, tool on the last body),
+    /// for which the chain fast paths are taken.
+    #[inline]
+    pub fn is_chain(&self) -> bool {
+        self.chain
+    }
+    /// `λ(i)` of joint `i` (`None`: the base).
+    #[inline]
+    pub fn parent(&self, i: usize) -> Option<usize> {
+        self.joints[i].parent
+    }
+    /// The support of joint `i`: the joints from the base to it, root first, it included.
+    #[inline]
+    pub fn support(&self, i: usize) -> &[usize] {
+        &self.supports[i]
+    }
+    /// Each joint's coupling to the independent coordinates (identity for independent joints).
+    #[inline]
+    pub fn couplings(&self) -> &[Coupling] {
+        &self.couplings
+    }
+    /// The joint index of each independent coordinate.
+    #[inline]
+    pub fn independent(&self) -> &[usize] {
+        &self.independent
+    }
+    /// The joint of each independent coordinate (its limits, drive and type are the coordinate's):
+    /// `joints()` itself when there is no mimic joint.
+    #[inline]
+    pub fn coordinates(&self) -> impl ExactSizeIterator<Item = &Joint> + '_ {
+        self.independent.iter().map(|&j| &self.joints[j])
+    }
+    /// Whether some joint is a mimic of another.
+    #[inline]
+    pub fn has_mimic(&self) -> bool {
+        self.independent.len() != self.joints.len()
+    }
+    /// `q_full = G q + b`: every joint's value from the independent coordinates (`n()` values) into
+    /// `full` (`nb()` values); with `offsets = false`, `G q` (velocities, accelerations).
+    #[inline]
+    pub fn expand(&self, q: &[f64], full: &mut [f64], offsets: bool) {
+        for (f, c) in full.iter_mut().zip(&self.couplings) {
+            *f = c.multiplier * q[c.index] + if offsets { c.offset } else { 0.0 };
+        }
+    }
+    /// `G^T x_full`: a joint-space force or torque on every joint (`nb()` values) reduced onto the
+    /// independent coordinates (`n()` values, overwritten).
+    #[inline]
+    pub fn reduce(&self, full: &[f64], out: &mut [f64]) {
+        out.iter_mut().for_each(|v| *v = 0.0);
+        for (f, c) in full.iter().zip(&self.couplings) {
+            out[c.index] += c.multiplier * f;
+        }
+    }
+    /// Every named frame, in `fk_all` order: the base, the link frame of each joint, the tool, then
+    /// the extra frames.
+    #[inline]
+    pub fn frames(&self) -> &[Frame] {
+        &self.frames
+    }
+    /// Index (in [`Model::frames`]) of the tool frame: `nb() + 1`.
+    #[inline]
+    pub fn tool_frame(&self) -> usize {
+        self.joints.len() + 1
+    }
+    /// The index of the frame named `name`; an error listing the frames when there is none.
+    pub fn frame_index(&self, name: &str) -> Result<usize> {
+        if let Some(k) = self.frames.iter().position(|f| f.name == name) {
+            return Ok(k);
+        }
+        let names: Vec<&str> = self.frames.iter().map(|f| f.name.as_str()).collect();
+        Err(Error::InvalidArgument {
+            what: "frame".to_string(),
+            reason: format!(
+                "no frame named {name:?}; the model's frames are {}",
+                names.join(", ")
+            ),
+        })
+    }
+    /// The joint whose body carries the tool.
+    #[inline]
+    pub fn tool_joint(&self) -> usize {
+        self.tool_joint
+    }
+    /// Tool pose in the joint frame of [`Model::tool_joint`].
     #[inline]
     pub fn tool_in_joint_frame(&self) -> &Se3 {
         &self.tool_in_joint
     }
-    /// Tool pose in the last link frame (`T_n_P`).
+    /// Tool pose in the link frame of [`Model::tool_joint`] (`T_n_P` for a chain).
     #[inline]
     pub fn tool(&self) -> &Se3 {
         &self.tool_in_link
@@ -318,33 +465,62 @@ impl JointSpec {
     }
 }
 
+/// Where a joint hangs: the previous joint (a chain), the base, or a given earlier joint.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum ParentSpec {
+    Previous,
+    Base,
+    Joint(usize),
+}
+
 /// Builds and validates a [`Model`].
 #[derive(Debug, Clone, Default)]
 pub struct ModelBuilder {
     joints: Vec<JointSpec>,
+    parents: Vec<ParentSpec>,
     tool: Option<Se3>,
+    tool_joint: Option<usize>,
     gravity: Option<Vec3>,
+    names: Option<(String, Vec<String>, String)>,
+    frames: Vec<(String, Option<usize>, Se3)>,
+    mimics: Vec<(usize, usize, f64, f64)>,
 }
 
 impl ModelBuilder {
-    /// An empty builder (gravity defaults to `[0, 0, -9.81]`, tool to identity).
+    /// An empty builder (gravity defaults to `[0, 0, -9.81]`, tool to identity on the last body).
     pub fn new() -> Self {
         Self::default()
     }
-    /// Appends a joint.
+    /// Appends a joint hanging from the previous one (the base for the first): a chain.
     pub fn joint(mut self, spec: JointSpec) -> Self {
         self.joints.push(spec);
+        self.parents.push(ParentSpec::Previous);
+        self
+    }
+    /// Appends a joint of a tree hanging from joint `parent` (`None`: the base), which must come
+    /// before it; `spec.pre` is then the pose of the joint frame in the parent's *link* frame (frame
+    /// 0 for the base).
+    pub fn joint_on(mut self, spec: JointSpec, parent: Option<usize>) -> Self {
+        self.joints.push(spec);
+        self.parents
+            .push(parent.map_or(ParentSpec::Base, ParentSpec::Joint));
         self
     }
     /// Appends DH rows with no limits and negligible bodies.
     pub fn dh(mut self, rows: &[DhRow], convention: Convention) -> Self {
-        self.joints
-            .extend(rows.iter().map(|r| JointSpec::from_dh(r, convention)));
+        for r in rows {
+            self = self.joint(JointSpec::from_dh(r, convention));
+        }
         self
     }
-    /// Sets the tool pose in the last link frame.
+    /// Sets the tool pose in the last link frame (or that of [`ModelBuilder::tool_on`]).
     pub fn tool(mut self, tool: Se3) -> Self {
         self.tool = Some(tool);
+        self
+    }
+    /// Puts the tool on the body of joint `joint` (default: the last joint).
+    pub fn tool_on(mut self, joint: usize) -> Self {
+        self.tool_joint = Some(joint);
         self
     }
     /// Sets gravity in frame 0, m/s^2.
@@ -352,10 +528,28 @@ impl ModelBuilder {
         self.gravity = Some(g);
         self
     }
+    /// Names the base frame, the link frame of every joint (one name each) and the tool frame
+    /// (default `"base"`, `"link1"`, `"link2"`, ..., `"tool"`).
+    pub fn frame_names(mut self, base: String, links: Vec<String>, tool: String) -> Self {
+        self.names = Some((base, links, tool));
+        self
+    }
+    /// Adds an extra named frame fixed to the body of `joint` (`None`: the base), its pose
+    /// `in_link` given in that body's link frame (frame 0 for the base).
+    pub fn frame(mut self, name: String, joint: Option<usize>, in_link: Se3) -> Self {
+        self.frames.push((name, joint, in_link));
+        self
+    }
+    /// Couples joint `joint` to joint `source`: `q_joint = multiplier q_source + offset`.
+    pub fn mimic(mut self, joint: usize, source: usize, multiplier: f64, offset: f64) -> Self {
+        self.mimics.push((joint, source, multiplier, offset));
+        self
+    }
 
     /// Validates everything and builds the model.
     pub fn build(self) -> Result<Model> {
-        if self.joints.is_empty() {
+        let nb = self.joints.len();
+        if nb == 0 {
             return Err(Error::InvalidModel {
                 reason: "a model needs at least one joint".to_string(),
             });
@@ -368,34 +562,21 @@ impl ModelBuilder {
         }
         let tool_in_link = self.tool.unwrap_or_default();
         check_rigid("tool", &tool_in_link)?;
-        let mut joints = Vec::with_capacity(self.joints.len());
-        let mut prev_post = Se3::identity();
+        let tool_joint = self.tool_joint.unwrap_or(nb - 1);
+        if tool_joint >= nb {
+            return Err(Error::InvalidModel {
+                reason: format!("the tool is on joint {tool_joint}, but the model has {nb} joints"),
+            });
+        }
+        let parents = resolve_parents(&self.parents)?;
+        let mut joints: Vec<Joint> = Vec::with_capacity(nb);
         for (i, s) in self.joints.iter().enumerate() {
-            check_rigid(&format!("joint {i} placement"), &s.pre)?;
-            check_rigid(&format!("joint {i} link offset"), &s.post)?;
-            if !s.offset.is_finite() {
-                return Err(Error::InvalidModel {
-                    reason: format!("joint {i}: offset must be finite, got {}", s.offset),
-                });
-            }
-            let [lo, hi] = s.limits;
-            if lo.is_nan() || hi.is_nan() || lo >= hi {
-                return Err(Error::InvalidModel {
-                    reason: format!("joint {i}: limits must satisfy min < max, got [{lo}, {hi}]"),
-                });
-            }
-            for (name, v) in [("velocity", s.velocity_limit), ("effort", s.effort_limit)] {
-                if v.is_nan() || v <= 0.0 {
-                    return Err(Error::InvalidModel {
-                        reason: format!("joint {i}: {name} limit must be > 0, got {v}"),
-                    });
-                }
-            }
-            s.body.validate(&format!("link {}", i + 1))?;
-            s.drive.validate(&format!("joint {i}"))?;
+            check_joint(i, s)?;
+            let parent_post = parents[i].map_or(Se3::identity(), |p| joints[p].link_offset);
             joints.push(Joint {
                 joint_type: s.joint_type,
-                placement: prev_post.mul(&s.pre),
+                parent: parents[i],
+                placement: parent_post.mul(&s.pre),
                 offset: s.offset,
                 link_offset: s.post,
                 limits: s.limits,
@@ -404,24 +585,236 @@ impl ModelBuilder {
                 body: s.body.expressed_in_parent_of(&s.post),
                 drive: s.drive,
             });
-            prev_post = s.post;
         }
+        let (couplings, independent) = resolve_mimics(nb, &self.mimics)?;
+        let frames = build_frames(&joints, self.names, &self.frames, tool_joint, &tool_in_link)?;
+        let supports = (0..nb)
+            .map(|i| {
+                let mut s = vec![i];
+                while let Some(p) = parents[*s.last().unwrap_or(&i)] {
+                    s.push(p);
+                }
+                s.reverse();
+                s
+            })
+            .collect();
+        let chain = (0..nb).all(|i| parents[i] == i.checked_sub(1))
+            && independent.len() == nb
+            && tool_joint == nb - 1;
         let inertias = joints
             .iter()
             .map(|j| RigidInertia::new(j.body.mass, &j.body.com, &j.body.inertia))
             .collect();
         let armatures = joints.iter().map(|j| j.drive.armature()).collect();
         let ideal_drives = joints.iter().all(|j| j.drive.is_ideal());
+        let tool_in_joint = joints[tool_joint].link_offset.mul(&tool_in_link);
         Ok(Model {
             joints,
             inertias,
             armatures,
             ideal_drives,
-            tool_in_joint: prev_post.mul(&tool_in_link),
+            tool_in_joint,
             tool_in_link,
+            tool_joint,
             gravity,
+            frames,
+            couplings,
+            independent,
+            supports,
+            chain,
         })
     }
+}
+
+/// Checks one joint's values (placements, offset, limits, body, drive).
+fn check_joint(i: usize, s: &JointSpec) -> Result<()> {
+    check_rigid(&format!("joint {i} placement"), &s.pre)?;
+    check_rigid(&format!("joint {i} link offset"), &s.post)?;
+    if !s.offset.is_finite() {
+        return Err(Error::InvalidModel {
+            reason: format!("joint {i}: offset must be finite, got {}", s.offset),
+        });
+    }
+    let [lo, hi] = s.limits;
+    if lo.is_nan() || hi.is_nan() || lo >= hi {
+        return Err(Error::InvalidModel {
+            reason: format!("joint {i}: limits must satisfy min < max, got [{lo}, {hi}]"),
+        });
+    }
+    for (name, v) in [("velocity", s.velocity_limit), ("effort", s.effort_limit)] {
+        if v.is_nan() || v <= 0.0 {
+            return Err(Error::InvalidModel {
+                reason: format!("joint {i}: {name} limit must be > 0, got {v}"),
+            });
+        }
+    }
+    s.body.validate(&format!("link {}", i + 1))?;
+    s.drive.validate(&format!("joint {i}"))
+}
+
+/// `λ(i)` of every joint; each parent must come before its child (so there is no cycle and one
+/// root, the base).
+fn resolve_parents(specs: &[ParentSpec]) -> Result<Vec<Option<usize>>> {
+    specs
+        .iter()
+        .enumerate()
+        .map(|(i, p)| match *p {
+            ParentSpec::Previous => Ok(i.checked_sub(1)),
+            ParentSpec::Base => Ok(None),
+            ParentSpec::Joint(p) if p < i => Ok(Some(p)),
+            ParentSpec::Joint(p) => Err(Error::InvalidModel {
+                reason: format!(
+                    "joint {i}: its parent, joint {p}, must come before it (joints in topological \
+                     order: a parent before its children, so the tree has no cycle)"
+                ),
+            }),
+        })
+        .collect()
+}
+
+/// Each joint's coupling to the independent coordinates, and the joint of each coordinate. A
+/// mimic of a mimic is followed to its independent joint; a loop of couplings is an error.
+fn resolve_mimics(
+    nb: usize,
+    mimics: &[(usize, usize, f64, f64)],
+) -> Result<(Vec<Coupling>, Vec<usize>)> {
+    let bad = |reason: String| Error::InvalidModel { reason };
+    let mut direct: Vec<Option<(usize, f64, f64)>> = vec![None; nb];
+    for &(j, s, m, o) in mimics {
+        if j >= nb || s >= nb {
+            return Err(bad(format!(
+                "mimic joint {j} of joint {s}: the model has joints 0..{}",
+                nb - 1
+            )));
+        }
+        if j == s {
+            return Err(bad(format!("joint {j} cannot mimic itself")));
+        }
+        if !m.is_finite() || !o.is_finite() {
+            return Err(bad(format!(
+                "mimic joint {j}: multiplier and offset must be finite, got {m} and {o}"
+            )));
+        }
+        if direct[j].is_some() {
+            return Err(bad(format!("joint {j} has two mimic couplings")));
+        }
+        direct[j] = Some((s, m, o));
+    }
+    // Follow each coupling to an independent joint: q_j = m (m_s q_t + o_s) + o = (m m_s) q_t + ...
+    let mut resolved: Vec<(usize, f64, f64)> = Vec::with_capacity(nb);
+    for j in 0..nb {
+        let (mut target, mut mult, mut off) = (j, 1.0, 0.0);
+        let mut steps = 0;
+        while let Some((s, m, o)) = direct[target] {
+            off += mult * o;
+            mult *= m;
+            target = s;
+            steps += 1;
+            if steps > nb {
+                return Err(bad(format!(
+                    "joint {j}: its mimic couplings form a loop (each joint in it mimics the next)"
+                )));
+            }
+        }
+        resolved.push((target, mult, off));
+    }
+    let independent: Vec<usize> = (0..nb).filter(|&j| direct[j].is_none()).collect();
+    let mut index = vec![usize::MAX; nb];
+    for (k, &j) in independent.iter().enumerate() {
+        index[j] = k;
+    }
+    let couplings = resolved
+        .iter()
+        .enumerate()
+        .map(|(j, &(t, m, o))| Coupling {
+            index: index[t],
+            multiplier: m,
+            offset: o,
+            mimic: direct[j].is_some(),
+        })
+        .collect();
+    Ok((couplings, independent))
+}
+
+/// The named frames in `fk_all` order, their placements moved into joint frames; names unique.
+fn build_frames(
+    joints: &[Joint],
+    names: Option<(String, Vec<String>, String)>,
+    extras: &[(String, Option<usize>, Se3)],
+    tool_joint: usize,
+    tool: &Se3,
+) -> Result<Vec<Frame>> {
+    let nb = joints.len();
+    let (base, links, tool_name) = names.unwrap_or_else(|| {
+        let links = (1..=nb).map(|i| format!("link{i}")).collect();
+        ("base".to_string(), links, "tool".to_string())
+    });
+    if links.len() != nb {
+        return Err(Error::InvalidModel {
+            reason: format!(
+                "frame names: expected one link frame name per joint ({nb}), got {}",
+                links.len()
+            ),
+        });
+    }
+    let id = Se3::identity();
+    let mut frames = vec![Frame {
+        name: base,
+        joint: None,
+        placement: id,
+        in_link: id,
+    }];
+    for (i, (name, j)) in links.into_iter().zip(joints).enumerate() {
+        frames.push(Frame {
+            name,
+            joint: Some(i),
+            placement: j.link_offset,
+            in_link: id,
+        });
+    }
+    frames.push(Frame {
+        name: tool_name,
+        joint: Some(tool_joint),
+        placement: joints[tool_joint].link_offset.mul(tool),
+        in_link: *tool,
+    });
+    for (name, joint, in_link) in extras {
+        check_rigid(&format!("frame {name:?}"), in_link)?;
+        let placement = match joint {
+            None => *in_link,
+            Some(j) if *j < nb => joints[*j].link_offset.mul(in_link),
+            Some(j) => {
+                return Err(Error::InvalidModel {
+                    reason: format!(
+                        "frame {name:?} is on joint {j}, but the model has joints 0..{}",
+                        nb - 1
+                    ),
+                })
+            }
+        };
+        frames.push(Frame {
+            name: name.clone(),
+            joint: *joint,
+            placement,
+            in_link: *in_link,
+        });
+    }
+    for (k, f) in frames.iter().enumerate() {
+        if f.name.is_empty() {
+            return Err(Error::InvalidModel {
+                reason: format!("frame {k} has an empty name"),
+            });
+        }
+        if frames[..k].iter().any(|g| g.name == f.name) {
+            return Err(Error::InvalidModel {
+                reason: format!(
+                    "two frames are named {:?}; frame names must be unique",
+                    f.name
+                ),
+            });
+        }
+    }
+    Ok(frames)
 }
 
 fn check_rigid(what: &str, t: &Se3) -> Result<()> {

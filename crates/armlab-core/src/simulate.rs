@@ -238,7 +238,7 @@ impl Rng {
 /// Effort of the hard-stop springs at state (q, qd), added to `tau`.
 fn stop_forces(model: &Model, hard_stop: HardStop, q: &[f64], qd: &[f64], tau: &mut [f64]) {
     if let HardStop::Spring { stiffness, damping } = hard_stop {
-        for (i, j) in model.joints().iter().enumerate() {
+        for (i, j) in model.coordinates().enumerate() {
             let [lo, hi] = j.limits;
             if q[i] > hi {
                 tau[i] += (-(stiffness * (q[i] - hi) + damping * qd[i])).min(0.0);
@@ -375,7 +375,7 @@ pub fn simulate_into(
     // Counters in place of `k % control_every` and `sample % slots` (integer divisions, each
     // costing more than the rest of the loop's bookkeeping).
     let (mut slot, mut until_control) = (0usize, 0usize);
-    let effort: Vec<f64> = model.joints().iter().map(|j| j.effort_limit).collect();
+    let effort: Vec<f64> = model.coordinates().map(|j| j.effort_limit).collect();
     let control_dt = opts.dt * opts.control_every as f64;
     controller.reset();
 
@@ -476,7 +476,7 @@ pub fn simulate_into(
             &mut work,
         )?;
         if opts.hard_stop == HardStop::Clamp {
-            for (i, j) in model.joints().iter().enumerate() {
+            for (i, j) in model.coordinates().enumerate() {
                 let [lo, hi] = j.limits;
                 if x[i] > hi {
                     x[i] = hi;

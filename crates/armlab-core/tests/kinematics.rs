@@ -91,7 +91,7 @@ proptest! {
         }
         // Tool-frame Jacobian = blockdiag(R^T, R^T) J.
         let mut jt = vec![0.0; 6 * n];
-        kin::jacobian_into(&model, &d, JacobianFrame::Tool, &mut jt);
+        kin::jacobian_into(&model, &d, JacobianFrame::Local, &mut jt);
         let rt = kin::tool_pose(&model, &d).r.transpose();
         for i in 0..n {
             let lin = rt * Vec3::new(j[i], j[n + i], j[2 * n + i]);
@@ -109,7 +109,7 @@ proptest! {
         let n = model.n();
         let mut d = Data::new(&model);
         let h = 1e-6;
-        for frame in [JacobianFrame::Base, JacobianFrame::Tool] {
+        for frame in [JacobianFrame::Base, JacobianFrame::Local] {
             let got = kin::jacobian_dot_qd(&model, &mut d, &q, &qd, frame).unwrap();
             let jqd = |s: f64, d: &mut Data| {
                 let qs: Vec<f64> = q.iter().zip(&qd).map(|(a, b)| a + s * b).collect();
@@ -139,7 +139,7 @@ proptest! {
         let mut out = vec![0.0; count * 16];
         batch::fk_batch(&model, &qs, &mut out).unwrap();
         let mut d = Data::new(&model);
-        for frame in [JacobianFrame::Base, JacobianFrame::Tool] {
+        for frame in [JacobianFrame::Base, JacobianFrame::Local] {
             let mut jout = vec![0.0; count * 6 * n];
             batch::jacobian_batch(&model, &qs, frame, &mut jout).unwrap();
             for k in 0..count {

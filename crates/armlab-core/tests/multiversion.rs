@@ -78,7 +78,7 @@ fn everything(model: &Model, q: &[f64], qd: &[f64], x: &[f64]) -> Vec<u64> {
     armlab_core::batch::fk_batch(model, &qs, &mut t4).unwrap();
     out.extend_from_slice(&t4);
     let mut j4 = vec![0.0; 24 * n];
-    armlab_core::batch::jacobian_batch(model, &qs, JacobianFrame::Tool, &mut j4).unwrap();
+    armlab_core::batch::jacobian_batch(model, &qs, JacobianFrame::Local, &mut j4).unwrap();
     out.extend_from_slice(&j4);
     let mut tau4 = vec![0.0; 4 * n];
     armlab_core::batch::rnea_batch(model, &qs, &qds, &xs, None, &mut tau4).unwrap();

@@ -42,7 +42,7 @@ fn se3_from(what: &str, m: &[f64]) -> PyResult<Se3> {
 pub(crate) fn parse_frame(frame: &str) -> PyResult<JacobianFrame> {
     match frame {
         "base" => Ok(JacobianFrame::Base),
-        "tool" => Ok(JacobianFrame::Tool),
+        "tool" => Ok(JacobianFrame::Local),
         // "world" would have to include robot.base, which the compiled model does not hold
         other => Err(ArgumentError::new_err(format!(
             "frame: expected \"base\" (frame 0) or \"tool\" (the tool frame P), got {other:?}"
@@ -57,9 +57,9 @@ pub(crate) struct PyModel {
 }
 
 thread_local! {
-    /// This thread's workspaces for single-state calls, indexed by joint count. The algorithms
-    /// keep nothing in a workspace from one call to the next, so one sized for n joints serves every
-    /// model of n joints; per thread, no lock is needed.
+    /// This thread's workspaces for single-state calls, indexed by moving-joint count. The
+    /// algorithms keep nothing in a workspace from one call to the next, so one sized for nb joints
+    /// serves every model of nb moving joints; per thread, no lock is needed.
     static WORKSPACES: RefCell<Vec<Option<Data>>> = const { RefCell::new(Vec::new()) };
 }
 
@@ -70,7 +70,7 @@ impl PyModel {
         f: impl FnOnce(&Model, &mut Data) -> armlab_core::Result<T>,
     ) -> PyResult<T> {
         let model = &self.model;
-        let n = model.n();
+        let n = model.nb();
         WORKSPACES.with(|cell| {
             // `f` runs core code only (it cannot re-enter here), so the borrow is never contended.
             let mut spaces = cell.borrow_mut();

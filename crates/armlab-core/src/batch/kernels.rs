@@ -52,7 +52,7 @@ pub(crate) fn jacobian_lanes(model: &Model, data: &mut Data, q: &[f64], frame: J
             JointType::Revolute => (cross3(&z, &sub3(&tool.p, &f.p)), z),
             JointType::Prismatic => (z, [F4::zero(); 3]),
         };
-        if frame == JacobianFrame::Tool {
+        if frame == JacobianFrame::Local {
             lin = tool.r.tr_mul(&lin);
             ang = tool.r.tr_mul(&ang);
         }

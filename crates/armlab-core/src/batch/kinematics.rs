@@ -6,7 +6,8 @@
 use crate::data::Data;
 use crate::error::Result;
 use crate::kinematics::{
-    forward_unchecked, frame_pose, jacobian_dot_qd, jacobian_into, tool_pose, JacobianFrame,
+    check_frame, forward_unchecked, frame_jacobian_dot_qd, frame_jacobian_into, frame_pose,
+    jacobian_dot_qd, jacobian_into, tool_pose, JacobianFrame,
 };
 use crate::model::Model;
 
@@ -32,7 +33,12 @@ where
     let count = check_batch("q", model, qs)?;
     let group = |data: &mut Data, first: usize, oc: &mut [f64]| {
         let qc = &qs[first * n..(first + oc.len() / out_stride) * n];
-        let whole = qc.len() / (LANES * n) * LANES;
+        // The four-state kernels are written for chains; a tree runs state by state.
+        let whole = if model.is_chain() {
+            qc.len() / (LANES * n) * LANES
+        } else {
+            0
+        };
         let (q4, q1) = qc.split_at(whole * n);
         let (o4, o1) = oc.split_at_mut(whole * out_stride);
         for (q, o) in q4
@@ -57,15 +63,66 @@ pub fn fk_batch(model: &Model, qs: &[f64], out: &mut [f64]) -> Result<()> {
     })
 }
 
-/// Every frame of a batch: frames 0..=n and the tool, `out` receives `N * (n + 2) * 16`.
+/// Every frame of a batch (all of [`Model::frames`], in that order), `out` receives
+/// `N * frames * 16`.
 pub fn fk_all_batch(model: &Model, qs: &[f64], out: &mut [f64]) -> Result<()> {
     let n = model.n();
     let count = check_batch("q", model, qs)?;
-    for_each_row(model, count, out, (n + 2) * 16, KINEMATICS, |data, k, o| {
+    let frames = model.frames().len();
+    for_each_row(model, count, out, frames * 16, KINEMATICS, |data, k, o| {
         forward_unchecked(model, data, row(qs, n, k));
         for (i, m) in o.chunks_exact_mut(16).enumerate() {
             frame_pose(model, data, i).write_row_major(m);
         }
+        Ok(())
+    })
+}
+
+/// Poses of frame `k` of [`Model::frames`] over a batch: `out` receives `N * 16`.
+pub fn frame_batch(model: &Model, qs: &[f64], k: usize, out: &mut [f64]) -> Result<()> {
+    check_frame(model, k)?;
+    let n = model.n();
+    let count = check_batch("q", model, qs)?;
+    for_each_row(model, count, out, 16, KINEMATICS, |data, r, o| {
+        forward_unchecked(model, data, row(qs, n, r));
+        frame_pose(model, data, k).write_row_major(o);
+        Ok(())
+    })
+}
+
+/// Jacobians of frame `k` of [`Model::frames`] over a batch: `out` receives `N * 6 * n`.
+pub fn frame_jacobian_batch(
+    model: &Model,
+    qs: &[f64],
+    k: usize,
+    axes: JacobianFrame,
+    out: &mut [f64],
+) -> Result<()> {
+    check_frame(model, k)?;
+    let n = model.n();
+    let count = check_batch("q", model, qs)?;
+    for_each_row(model, count, out, 6 * n, KINEMATICS, |data, r, o| {
+        forward_unchecked(model, data, row(qs, n, r));
+        frame_jacobian_into(model, data, k, axes, o);
+        Ok(())
+    })
+}
+
+/// `Jdot qd` of frame `k` of [`Model::frames`] over a batch: `out` receives `N * 6`.
+pub fn frame_jacobian_dot_qd_batch(
+    model: &Model,
+    qs: &[f64],
+    qds: &[f64],
+    k: usize,
+    axes: JacobianFrame,
+    out: &mut [f64],
+) -> Result<()> {
+    check_frame(model, k)?;
+    let count = rows(model, &[("q", qs), ("qd", qds)])?;
+    let n = model.n();
+    for_each_row(model, count, out, 6, KINEMATICS, |data, r, o| {
+        let v = frame_jacobian_dot_qd(model, data, row(qs, n, r), row(qds, n, r), k, axes)?;
+        o.copy_from_slice(&v);
         Ok(())
     })
 }

@@ -25,7 +25,10 @@ pub use dynamics::{
     aba_batch, bias_batch, coriolis_batch, gravity_batch, inverse_mass_matrix_batch,
     kinetic_energy_batch, mass_matrix_batch, potential_energy_batch, rnea_batch, rnea_batch_with,
 };
-pub use kinematics::{fk_all_batch, fk_batch, jacobian_batch, jacobian_dot_qd_batch};
+pub use kinematics::{
+    fk_all_batch, fk_batch, frame_batch, frame_jacobian_batch, frame_jacobian_dot_qd_batch,
+    jacobian_batch, jacobian_dot_qd_batch,
+};
 pub use lanes::LANES;
 
 /// How a batch is cut: below `serial_below` states it runs on the calling thread only; above, in

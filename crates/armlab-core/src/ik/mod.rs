@@ -152,6 +152,9 @@ pub fn target_from_row_major(what: &str, m: &[f64]) -> Result<Se3> {
 /// the same operations as `kinematics::forward_unchecked` followed by `tool_pose`).
 #[inline]
 pub fn tool_pose_at(model: &Model, q: &[f64]) -> Se3 {
+    if !model.is_chain() {
+        return frame_pose_at(model, q, model.tool_frame());
+    }
     let mut t = Se3::identity();
     for (j, &qi) in model.joints().iter().zip(q) {
         let u = t.mul(&j.placement);
@@ -162,6 +165,27 @@ pub fn tool_pose_at(model: &Model, q: &[f64]) -> Se3 {
         };
     }
     t.mul(model.tool_in_joint_frame())
+}
+
+/// Pose `T_0_F` of frame `k` of `model.frames()` at `q` (the independent coordinates) without a
+/// workspace: the joint transforms along the frame's support, base to body. `k` must be a valid
+/// frame index.
+pub fn frame_pose_at(model: &Model, q: &[f64], k: usize) -> Se3 {
+    let f = &model.frames()[k];
+    let Some(body) = f.joint else {
+        return f.placement;
+    };
+    let mut t = Se3::identity();
+    for &i in model.support(body) {
+        let (j, c) = (&model.joints()[i], model.couplings()[i]);
+        let u = t.mul(&j.placement);
+        let v = c.multiplier * q[c.index] + c.offset + j.offset;
+        t = match j.joint_type {
+            JointType::Revolute => u.mul_rot_z(v),
+            JointType::Prismatic => u.mul_trans_z(v),
+        };
+    }
+    t.mul(&f.placement)
 }
 
 /// The pose residual `[p* - p; log(R* R^T)]` (m, rad, base axes) of a reached pose.
@@ -270,7 +294,7 @@ pub fn revolute_values(v: f64, lo: f64, hi: f64, out: &mut [f64]) -> usize {
 /// `q` moved into the limits: revolute joints by whole turns when that suffices, else (and for
 /// prismatic joints, which are never wrapped) clamped to the nearest limit.
 pub fn into_limits(model: &Model, q: &mut [f64]) {
-    for (j, v) in model.joints().iter().zip(q.iter_mut()) {
+    for (j, v) in model.coordinates().zip(q.iter_mut()) {
         let [lo, hi] = j.limits;
         match j.joint_type {
             JointType::Prismatic => *v = v.clamp(lo, hi),
@@ -292,8 +316,7 @@ pub fn into_limits(model: &Model, q: &mut [f64]) {
 /// True when every joint of `q` is within its limits.
 pub fn within_limits(model: &Model, q: &[f64]) -> bool {
     model
-        .joints()
-        .iter()
+        .coordinates()
         .zip(q)
         .all(|(j, &v)| v >= j.limits[0] && v <= j.limits[1])
 }
@@ -302,7 +325,7 @@ pub fn within_limits(model: &Model, q: &[f64]) -> bool {
 /// upper limit 0.261799 rad (15 deg) by 1.309 rad (75 deg)"`).
 pub fn limit_violations(model: &Model, q: &[f64], names: &[String]) -> Vec<String> {
     let mut out = Vec::new();
-    for (i, (j, &v)) in model.joints().iter().zip(q).enumerate() {
+    for (i, (j, &v)) in model.coordinates().zip(q).enumerate() {
         let [lo, hi] = j.limits;
         let (side, bound, by) = if v < lo {
             ("below its lower", lo, lo - v)
@@ -343,8 +366,7 @@ pub(crate) fn fmt_angle(v: f64) -> String {
 /// A joint vector in words with units (`"d1 = 0.5 m, theta2 = 0 rad, ..."`).
 pub(crate) fn fmt_q(model: &Model, q: &[f64], names: &[String]) -> String {
     model
-        .joints()
-        .iter()
+        .coordinates()
         .zip(q)
         .enumerate()
         .map(|(i, (j, v))| {

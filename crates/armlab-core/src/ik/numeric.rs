@@ -213,7 +213,7 @@ impl LmSolver {
             match q0 {
                 Some(q0) => q.copy_from_slice(q0),
                 None => {
-                    for (v, j) in q.iter_mut().zip(model.joints()) {
+                    for (v, j) in q.iter_mut().zip(model.coordinates()) {
                         let [lo, hi] = j.limits;
                         *v = match (lo.is_finite(), hi.is_finite()) {
                             (true, true) => 0.5 * (lo + hi),
@@ -226,7 +226,7 @@ impl LmSolver {
             }
             return;
         }
-        for (v, j) in q.iter_mut().zip(model.joints()) {
+        for (v, j) in q.iter_mut().zip(model.coordinates()) {
             let span = match j.joint_type {
                 JointType::Revolute => std::f64::consts::PI,
                 JointType::Prismatic => 1.0,
@@ -346,7 +346,7 @@ impl LmSolver {
     /// (revolute joints only when no whole turn brings them back); true when any was added.
     fn block_outward(&self, model: &Model, ws: &mut Workspace) -> bool {
         let mut added = false;
-        for (i, j) in model.joints().iter().enumerate() {
+        for (i, j) in model.coordinates().enumerate() {
             if ws.blocked[i] {
                 continue;
             }

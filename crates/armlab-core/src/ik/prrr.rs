@@ -224,6 +224,13 @@ impl PrrrArm {
     /// Recognises a PRRR-family arm; the error says which condition fails.
     pub fn from_model(model: &Model) -> std::result::Result<PrrrArm, String> {
         use JointType::{Prismatic, Revolute};
+        if !model.is_chain() {
+            return Err(
+                "not a PRRR arm: the model is a tree (or has mimic joints), not a serial chain \
+                        with the tool on its last body"
+                    .to_string(),
+            );
+        }
         let joints = model.joints();
         let types: Vec<JointType> = joints.iter().map(|j| j.joint_type).collect();
         if types != [Prismatic, Revolute, Revolute, Revolute] {
