@@ -115,8 +115,10 @@ def check_kinematics(robot, oracle, qs, what):
     for q in qs:
         assert_close(oracle.fk(q), robot.fk(q), what=f"{what} fk")
         assert_close(oracle.fk_all(q), robot.fk_all(q), what=f"{what} fk_all")
-        assert_close(oracle.jacobian(q, "base"), robot.jacobian(q, "base"), what=f"{what} J base")
-        assert_close(oracle.jacobian(q, "tool"), robot.jacobian(q, "tool"), what=f"{what} J tool")
+        assert_close(oracle.jacobian(q, "base"), robot.jacobian(q), what=f"{what} J base")
+        assert_close(
+            oracle.jacobian(q, "tool"), robot.jacobian(q, axes="local"), what=f"{what} J tool"
+        )
 
 
 def check_pin_inertias(robot, pin):
@@ -557,7 +559,9 @@ def check_round_trip(robot, again, qs):
     for q in qs:
         assert_close(again.fk(q), robot.fk(q), what="fk")
         assert_close(again.jacobian(q), robot.jacobian(q), what="J base")
-        assert_close(again.jacobian(q, "tool"), robot.jacobian(q, "tool"), what="J tool")
+        assert_close(
+            again.jacobian(q, axes="local"), robot.jacobian(q, axes="local"), what="J tool"
+        )
         if robot.has_inertia:
             # The link frames differ by post; the bodies must be the same in frame 0.
             fa, fb = robot.fk_all(q), again.fk_all(q)

@@ -67,8 +67,8 @@ def test_jacobian_equals_finite_differences_on_random_chains(chain):
 def test_tool_jacobian_is_base_jacobian_in_tool_axes(chain):
     robot, q = chain
     r = robot.fk(q)[:3, :3]
-    jb = robot.jacobian(q, "base")
-    jt = robot.jacobian(q, "tool")
+    jb = robot.jacobian(q, axes="base")
+    jt = robot.jacobian(q, axes="local")
     np.testing.assert_allclose(jt[:3], r.T @ jb[:3], atol=1e-13)
     np.testing.assert_allclose(jt[3:], r.T @ jb[3:], atol=1e-13)
 
@@ -79,11 +79,11 @@ def test_jacobian_dot_equals_finite_difference(chain, seed):
     robot, q = chain
     qd = np.random.default_rng(seed).uniform(-2, 2, robot.n)
     h = 1e-6
-    for frame in ("base", "tool"):
-        fd = (robot.jacobian(q + h * qd, frame) @ qd - robot.jacobian(q - h * qd, frame) @ qd) / (
-            2 * h
-        )
-        np.testing.assert_allclose(robot.jacobian_dot_qd(q, qd, frame), fd, rtol=1e-6, atol=1e-6)
+    for axes in ("base", "local"):
+        jp, jm = robot.jacobian(q + h * qd, axes=axes), robot.jacobian(q - h * qd, axes=axes)
+        fd = (jp @ qd - jm @ qd) / (2 * h)
+        got = robot.jacobian_dot_qd(q, qd, axes=axes)
+        np.testing.assert_allclose(got, fd, rtol=1e-6, atol=1e-6)
 
 
 @settings(max_examples=50, deadline=None)
@@ -139,7 +139,7 @@ def test_fk_and_jacobian_match_robotics_toolbox(name):
     for q in robot.random_q(200, seed=1):
         np.testing.assert_allclose(robot.fk(q), ref.fkine(q).A, rtol=0, atol=1e-12)
         np.testing.assert_allclose(robot.jacobian(q), ref.jacob0(q), rtol=0, atol=1e-12)
-        np.testing.assert_allclose(robot.jacobian(q, "tool"), ref.jacobe(q), rtol=0, atol=1e-12)
+        np.testing.assert_allclose(robot.jacobian(q, axes="local"), ref.jacobe(q), rtol=0, atol=1e-12)
 
 
 @settings(max_examples=100, deadline=None)
@@ -238,27 +238,47 @@ def test_ints_and_non_contiguous_arrays_are_accepted():
     )
 
 
-def test_singular_values_take_the_jacobian_frames_only():
-    """Only frames 0 and the tool: a "world" Jacobian would have to include robot.base."""
+def test_singular_values_of_any_frame_in_either_axes_are_the_same():
+    """The singular values of a frame's Jacobian do not depend on the axes it is written in (a
+    rotation of its linear and of its angular rows): one value for "base" and "local"."""
     robot = armlab.load("prrr")
     q = robot.pose("home")
-    for frame in ("base", "tool"):
+    for frame in (None, "tool", "link3"):
         s = armlab.kinematics.singular_values(robot, q, frame=frame)
-        want = np.linalg.svd(robot.jacobian(q, frame), compute_uv=False)
-        np.testing.assert_array_equal(s, want)
-    with pytest.raises(armlab.ArgumentError, match="frame: expected one of"):
+        for axes in ("base", "local"):
+            want = np.linalg.svd(robot.jacobian(q, frame, axes), compute_uv=False)
+            np.testing.assert_allclose(s, want, rtol=0, atol=1e-12)
+    with pytest.raises(armlab.ArgumentError, match='no frame named "world"'):
         armlab.kinematics.singular_values(robot, q, frame="world")
 
 
-def test_jacobian_takes_base_and_tool_only():
-    """A "world" Jacobian would have to include robot.base, which the compiled model does not
-    hold: it and the former aliases are refused, naming the two frames."""
+def test_jacobian_frames_and_axes_are_checked():
+    """frame: a name of robot.frames, its index or None; axes: "base" or "local" only (a "world"
+    Jacobian would have to include robot.base, which the compiled model does not hold)."""
     robot = armlab.load("prrr")
+    z = [0, 0, 0, 0]
     for frame in ("world", "0", "body", "end", "wrist"):
-        with pytest.raises(armlab.ArgumentError, match='expected "base" .* or "tool"'):
-            robot.jacobian([0, 0, 0, 0], frame=frame)
-        with pytest.raises(armlab.ArgumentError, match='expected "base" .* or "tool"'):
-            robot.jacobian_dot_qd([0, 0, 0, 0], [0, 0, 0, 0], frame=frame)
+        with pytest.raises(armlab.ArgumentError, match="no frame named .*; the model's frames are"):
+            robot.jacobian(z, frame=frame)
+        with pytest.raises(armlab.ArgumentError, match="no frame named"):
+            robot.jacobian_dot_qd(z, z, frame=frame)
+        with pytest.raises(armlab.ArgumentError, match="no frame named"):
+            robot.fk(z, frame=frame)
+    for axes in ("world", "tool", "body"):
+        with pytest.raises(armlab.ArgumentError, match='axes: expected "base" .* or "local"'):
+            robot.jacobian(z, axes=axes)
+        with pytest.raises(armlab.ArgumentError, match='axes: expected "base" .* or "local"'):
+            robot.jacobian_dot_qd(z, z, axes=axes)
+    for bad in (99, -1, True, 1.5):
+        with pytest.raises(armlab.ArgumentError, match="frame"):
+            robot.fk(z, frame=bad)
+    # the base frame does not move; the tool frame is the default; every frame by name or index
+    np.testing.assert_array_equal(robot.jacobian(z, "base"), np.zeros((6, 4)))
+    np.testing.assert_array_equal(robot.jacobian(z, "tool"), robot.jacobian(z))
+    names = robot.frames if hasattr(robot, "frames") else robot._core.frame_names
+    for k, name in enumerate(names):
+        np.testing.assert_array_equal(robot.fk(z, name), robot.fk_all(z)[k])
+        np.testing.assert_array_equal(robot.fk(z, k), robot.fk_all(z)[k])
 
 
 def test_check_limits_reports_joint_and_amount():

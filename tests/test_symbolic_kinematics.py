@@ -513,6 +513,6 @@ def test_core_matches_symbolic():
     for q in qs:
         np.testing.assert_allclose(robot.fk(q), fk(q), atol=TOL, rtol=0)
         np.testing.assert_allclose(robot.jacobian(q), jac0(q), atol=TOL, rtol=0)
-        np.testing.assert_allclose(robot.jacobian(q, frame="base"), jac0(q), atol=TOL, rtol=0)
-        np.testing.assert_allclose(robot.jacobian(q, frame="tool"), jact(q), atol=TOL, rtol=0)
+        np.testing.assert_allclose(robot.jacobian(q, axes="base"), jac0(q), atol=TOL, rtol=0)
+        np.testing.assert_allclose(robot.jacobian(q, axes="local"), jact(q), atol=TOL, rtol=0)
     np.testing.assert_allclose(robot.fk(qs), fk(qs), atol=TOL, rtol=0)

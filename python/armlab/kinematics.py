@@ -32,9 +32,9 @@ __all__ = [
 ]
 
 _AXES = {"all": slice(0, 6), "trans": slice(0, 3), "rot": slice(3, 6)}
-#: The frames a Jacobian is expressed in: frame 0's axes ("base") or the tool's ("tool"). There is
+#: The axes a Jacobian is expressed in: frame 0's ("base") or the frame's own ("local"). There is
 #: no "world": frame 0 sits at ``robot.base`` in the world, which the core does not know.
-FRAMES = ("base", "tool")
+JACOBIAN_AXES = ("base", "local")
 
 
 def _rows(axes: str) -> slice:
@@ -44,13 +44,12 @@ def _rows(axes: str) -> slice:
         raise ArgumentError(f"axes: expected 'all', 'trans' or 'rot', got {axes!r}") from None
 
 
-def singular_values(robot: Robot, q: Any, axes: str = "all", frame: str = "base") -> np.ndarray:
-    """Singular values of the Jacobian rows chosen by ``axes`` of the Jacobian in ``frame`` (one
-    of :data:`FRAMES`), largest first: (k,) with k = min(rows, n), or (N, k) for a batch. Units mix
-    m and rad when ``axes="all"``."""
+def singular_values(robot: Robot, q: Any, axes: str = "all", frame: str | None = None) -> np.ndarray:
+    """Singular values of the rows chosen by ``axes`` of the Jacobian of ``frame`` (a name of
+    ``robot.frames``; None: the tool), largest first: (k,) with k = min(rows, n), or (N, k) for a
+    batch. They do not depend on the axes the Jacobian is expressed in (a rotation of its linear and
+    of its angular rows). Units mix m and rad when ``axes="all"``."""
     rows = _rows(axes)
-    if frame not in FRAMES:
-        raise ArgumentError(f"frame: expected one of {FRAMES}, got {frame!r}")
     j = robot.jacobian(q, frame=frame)[..., rows, :]
     return np.linalg.svd(j, compute_uv=False)
 

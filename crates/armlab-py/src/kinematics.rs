@@ -8,18 +8,21 @@ use pyo3::prelude::*;
 
 use crate::arrays::{joint_values_held, run, Per};
 use crate::method::model_method;
-use crate::{parse_frame, PyModel, ShapeError};
+use crate::{frame_arg, parse_axes, PyModel, ShapeError};
 
 model_method! {
-    /// Tool pose T_0_P, the pose of the tool point's frame P in the base frame 0.
+    /// Pose of a frame in the base frame 0: by default the tool, T_0_P.
     ///
     /// T_0_P = T_0_1(q_1) T_1_2(q_2) ... T_(n-1)_n(q_n) T_n_P, each link transform from the model's
     /// DH row (Craig 2005, ch. 3, eq. 3.6 for modified DH; standard DH as Spong et al. 2006, sec.
-    /// 3.2). Joint limits are not enforced here (see Robot.check_limits).
+    /// 3.2). In a tree, the product runs along the frame's support, the joints from the base to
+    /// its body (Featherstone 2008, sec. 4.1.2). Joint limits are not enforced here (see
+    /// Robot.check_limits).
     ///
     /// Arguments:
     ///   q: joint values (m for prismatic, rad for revolute joints), shape (n,), or (N, n) for a
     ///     batch of N states (run in parallel with the GIL released).
+    ///   frame: None (the tool), a frame name of robot.frames or its index there.
     ///   out: optionally, a float64 C-contiguous array of the result's shape to write into and
     ///     return instead of a new one (for example one buffer reused across the calls of a loop);
     ///     it must not share memory with q.
@@ -37,28 +40,39 @@ model_method! {
     /// True
     /// >>> robot.fk(np.zeros((5, 4))).shape
     /// (5, 4, 4)
-    #[pyo3(signature = (q, *, out = None))]
-    fn fk(q) -> |_n| Per::matrix(4, 4);
+    /// >>> robot.fk(robot.pose("home"), frame="link3").shape
+    /// (4, 4)
+    #[pyo3(signature = (q, frame = None, *, out = None))]
+    fn fk(q) options(frame: Option<&pyo3::Bound<'py, pyo3::PyAny>>) model model
+        -> |_n| Per::matrix(4, 4);
+    before {
+        let k = frame_arg(model, frame)?;
+        let tool = k == model.tool_frame();
+    }
     one |m, d, o| {
         kin::forward(m, d, q)?;
-        kin::tool_pose(m, d).write_row_major(o);
+        kin::frame_pose(m, d, k).write_row_major(o);
         Ok(())
     };
-    many |m, o| batch::fk_batch(m, q, o)
+    many |m, o| if tool { batch::fk_batch(m, q, o) } else { batch::frame_batch(m, q, k, o) }
 }
 
 model_method! {
-    /// Every frame's pose in the base frame: T_0_0 (the identity), T_0_1 .. T_0_n (the link frames
-    /// of the model's DH convention) and the tool T_0_P.
+    /// Every frame's pose in the base frame, in the order of robot.frames: T_0_0 (the identity),
+    /// the link frames T_0_1 .. T_0_nb (one per moving joint; for a DH chain the frames of its
+    /// convention), the tool T_0_P, then the extra named frames (those of merged fixed joints,
+    /// flanges, sites).
     ///
-    /// T_0_i = T_0_1(q_1) ... T_(i-1)_i(q_i) (Craig 2005, ch. 3); the last entry equals fk(q).
+    /// T_0_i = T_0_λ(i) T_λ(i)_i(q_i) (Craig 2005, ch. 3; λ(i) the parent, i - 1 in a chain); entry
+    /// nb + 1 equals fk(q), the last one for a model without extra frames.
     ///
     /// Arguments:
     ///   q: joint values (m, rad), shape (n,), or (N, n) for a batch.
     ///   out: optionally, a float64 C-contiguous array of the result's shape to write into and
     ///     return instead of a new one; it must not share memory with q.
     ///
-    /// Returns: shape (n + 2, 4, 4), or (N, n + 2, 4, 4); translations in m.
+    /// Returns: shape (F, 4, 4), or (N, F, 4, 4), F = len(robot.frames) (n + 2 for a chain without
+    /// extra frames); translations in m.
     ///
     /// Example:
     ///
@@ -71,7 +85,7 @@ model_method! {
     /// >>> bool(np.allclose(Ts[0], np.eye(4))), bool(np.allclose(Ts[-1], robot.fk(q)))
     /// (True, True)
     #[pyo3(signature = (q, *, out = None))]
-    fn fk_all(q) -> |n| Per::frames(n + 2);
+    fn fk_all(q) model model -> |_n| Per::frames(model.frames().len());
     one |m, d, o| {
         kin::forward(m, d, q)?;
         for (k, blk) in o.chunks_exact_mut(16).enumerate() {
@@ -83,16 +97,20 @@ model_method! {
 }
 
 model_method! {
-    /// Geometric Jacobian J(q) of the tool point P, linear rows first: [v_P; ω] = J(q) q̇.
+    /// Geometric Jacobian J(q) of a frame (by default the tool point P), linear rows first:
+    /// [v_P; ω] = J(q) q̇, v_P the velocity of the frame's origin.
     ///
     /// Column i is [z_i × (p_P - p_i); z_i] for a revolute joint and [z_i; 0] for a prismatic one,
-    /// z_i and p_i the axis and origin of joint i (Spong, Hutchinson and Vidyasagar 2006, sec. 4.6).
-    /// frame="base" expresses it in the axes of frame 0 (Corke's jacob0); frame="tool" in the
-    /// tool frame's axes, blockdiag(R_0P^T, R_0P^T) J (Corke 2017, eq. 8.4, jacobe).
+    /// z_i and p_i the axis and origin of joint i (Spong, Hutchinson and Vidyasagar 2006, sec. 4.6);
+    /// in a tree, columns of joints off the frame's support are zero, and a mimic joint's column
+    /// adds to its source coordinate's times its multiplier (J_full G). axes="base" expresses it
+    /// in the axes of frame 0 (Corke's jacob0); axes="local" in the frame's own axes,
+    /// blockdiag(R_0P^T, R_0P^T) J (Corke 2017, eq. 8.4; for the tool, jacobe).
     ///
     /// Arguments:
     ///   q: joint values (m, rad), shape (n,), or (N, n) for a batch.
-    ///   frame: "base" or "tool" (a world-frame Jacobian is blockdiag(R_W0, R_W0) J with R_W0 the
+    ///   frame: None (the tool), a frame name of robot.frames or its index there.
+    ///   axes: "base" or "local" (a world-frame Jacobian is blockdiag(R_W0, R_W0) J with R_W0 the
     ///   rotation of robot.base).
     ///   out: optionally, a float64 C-contiguous array of the result's shape to write into and
     ///     return instead of a new one; it must not share memory with q.
@@ -112,32 +130,45 @@ model_method! {
     /// >>> v = (robot.fk(q + h * qd)[:3, 3] - robot.fk(q)[:3, 3]) / h
     /// >>> bool(np.allclose(J[:3] @ qd, v, atol=1e-6))
     /// True
-    #[pyo3(signature = (q, frame = "base", *, out = None))]
-    fn jacobian(q) options(frame: &str) -> |n| Per::matrix(6, n);
+    #[pyo3(signature = (q, frame = None, axes = "base", *, out = None))]
+    fn jacobian(q) options(frame: Option<&pyo3::Bound<'py, pyo3::PyAny>>, axes: &str)
+        model model -> |n| Per::matrix(6, n);
     before {
-        let frame = parse_frame(frame)?;
+        let axes = parse_axes(axes)?;
+        let k = frame_arg(model, frame)?;
+        let tool = k == model.tool_frame();
     }
     one |m, d, o| {
         kin::forward(m, d, q)?;
-        kin::jacobian_into(m, d, frame, o);
+        if tool {
+            kin::jacobian_into(m, d, axes, o);
+        } else {
+            kin::frame_jacobian_into(m, d, k, axes, o);
+        }
         Ok(())
     };
-    many |m, o| batch::jacobian_batch(m, q, frame, o)
+    many |m, o| if tool {
+        batch::jacobian_batch(m, q, axes, o)
+    } else {
+        batch::frame_jacobian_batch(m, q, k, axes, o)
+    }
 }
 
 #[pymethods]
 impl PyModel {
-    /// J̇·q̇: the rate of change of the Jacobian times the joint rates, the tool's acceleration at
-    /// q̈ = 0, so that [a_P; α] = J(q) q̈ + J̇(q, q̇) q̇.
+    /// J̇·q̇: the rate of change of a frame's Jacobian (by default the tool's) times the joint
+    /// rates, the frame's acceleration at q̈ = 0, so that [a_P; α] = J(q) q̈ + J̇(q, q̇) q̇.
     ///
-    /// In base axes: the classical linear acceleration a_P of the tool point and the angular
-    /// acceleration α, by the outward recursion of Craig (2005), eqs. 6.32-6.34, with q̈ = 0. In tool
-    /// axes: the derivative of the body Jacobian, [R^T (a_P - ω × v_P); R^T α].
+    /// In base axes: the classical linear acceleration a_P of the frame's origin and the angular
+    /// acceleration α, by the outward recursion of Craig (2005), eqs. 6.32-6.34, with q̈ = 0, each
+    /// body from its parent. In local axes: the derivative of the body Jacobian,
+    /// [R^T (a_P - ω × v_P); R^T α].
     ///
     /// Arguments:
     ///   q: joint values (m, rad), shape (n,), or (N, n) for a batch.
     ///   qd: joint rates (m/s, rad/s), the same shape as q.
-    ///   frame: "base" or "tool", as in jacobian.
+    ///   frame: None (the tool), a frame name or its index, as in jacobian.
+    ///   axes: "base" or "local", as in jacobian.
     ///
     /// Returns: J̇·q̇ = [a_P; α] (m/s^2 and rad/s^2), shape (6,), or (N, 6).
     ///
@@ -152,15 +183,17 @@ impl PyModel {
     /// True
     /// >>> robot.jacobian_dot_qd(np.zeros((3, 4)), np.zeros((3, 4))).shape
     /// (3, 6)
-    #[pyo3(signature = (q, qd, frame = "base"))]
+    #[pyo3(signature = (q, qd, frame = None, axes = "base"))]
     fn jacobian_dot_qd<'py>(
         &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
         qd: &Bound<'py, PyAny>,
-        frame: &str,
+        frame: Option<&Bound<'py, PyAny>>,
+        axes: &str,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let frame = parse_frame(frame)?;
+        let axes = parse_axes(axes)?;
+        let k = frame_arg(&self.model, frame)?;
         let n = self.model.n();
         let q = joint_values_held(py, q, n, "q")?;
         let qd = joint_values_held(py, qd, n, "qd")?;
@@ -179,10 +212,10 @@ impl PyModel {
             None,
             &[qs, qds],
             |m, d, o| {
-                o.copy_from_slice(&kin::jacobian_dot_qd(m, d, qs, qds, frame)?);
+                o.copy_from_slice(&kin::frame_jacobian_dot_qd(m, d, qs, qds, k, axes)?);
                 Ok(())
             },
-            |m, o| batch::jacobian_dot_qd_batch(m, qs, qds, frame, o),
+            |m, o| batch::frame_jacobian_dot_qd_batch(m, qs, qds, k, axes, o),
         )
     }
 }

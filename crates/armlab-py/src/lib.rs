@@ -39,15 +39,51 @@ fn se3_from(what: &str, m: &[f64]) -> PyResult<Se3> {
     })
 }
 
-pub(crate) fn parse_frame(frame: &str) -> PyResult<JacobianFrame> {
-    match frame {
+/// The `axes=` of a Jacobian: "base" (frame 0) or "local" (the frame's own axes).
+pub(crate) fn parse_axes(axes: &str) -> PyResult<JacobianFrame> {
+    match axes {
         "base" => Ok(JacobianFrame::Base),
-        "tool" => Ok(JacobianFrame::Local),
+        "local" => Ok(JacobianFrame::Local),
         // "world" would have to include robot.base, which the compiled model does not hold
         other => Err(ArgumentError::new_err(format!(
-            "frame: expected \"base\" (frame 0) or \"tool\" (the tool frame P), got {other:?}"
+            "axes: expected \"base\" (the axes of frame 0) or \"local\" (the frame's own axes), \
+             got {other:?}"
         ))),
     }
+}
+
+/// The `frame=` of a kinematics method: None (the tool), a frame name or an index into
+/// `frame_names`.
+pub(crate) fn frame_arg(model: &Model, frame: Option<&Bound<'_, PyAny>>) -> PyResult<usize> {
+    let Some(f) = frame else {
+        return Ok(model.tool_frame());
+    };
+    if f.is_none() {
+        return Ok(model.tool_frame());
+    }
+    if let Ok(name) = f.extract::<String>() {
+        return guard(|| model.frame_index(&name));
+    }
+    let count = model.frames().len();
+    if !f.is_instance_of::<pyo3::types::PyBool>() {
+        if let Ok(k) = f.extract::<i64>() {
+            if k >= 0 && (k as usize) < count {
+                return Ok(k as usize);
+            }
+            return Err(ArgumentError::new_err(format!(
+                "frame: index {k} is out of range: the model has frames 0..{} (frame_names)",
+                count - 1
+            )));
+        }
+    }
+    Err(ArgumentError::new_err(format!(
+        "frame: expected a frame name (str), an index 0..{} or None (the tool), got {}",
+        count - 1,
+        f.get_type()
+            .name()
+            .map(|n| n.to_string())
+            .unwrap_or_default()
+    )))
 }
 
 /// A validated serial-chain model (`armlab._core.Model`).
@@ -97,7 +133,14 @@ impl PyModel {
     /// 0), coulomb (N or N m, 0), coulomb_velocity (m/s or rad/s, 1e-3), stribeck (N or N m, 0),
     /// stribeck_velocity (m/s or rad/s, 1e-2), rotor_inertia (kg m^2 at the motor, 0), gear_ratio (1).
     #[new]
-    #[pyo3(signature = (joint_types, pre, post, offsets, limits, velocity_limits, effort_limits, masses, coms, inertias, tool, gravity, *, viscous=None, coulomb=None, coulomb_velocity=None, stribeck=None, stribeck_velocity=None, rotor_inertia=None, gear_ratio=None))]
+    ///
+    /// A tree, keyword-only: parents (nb,) the index of each joint's parent joint, -1 for the base,
+    /// parents before children (None: a chain), pre[i] then placing joint frame i in its parent's link
+    /// frame; frame_names (base name, nb link frame names, tool name); frames, extra named frames
+    /// (name, joint index or -1 for the base, (4, 4) pose in that link frame); mimic, couplings
+    /// (joint, source, multiplier, offset): q_joint = multiplier q_source + offset; tool_joint, the
+    /// joint whose link frame tool is given in (default the last).
+    #[pyo3(signature = (joint_types, pre, post, offsets, limits, velocity_limits, effort_limits, masses, coms, inertias, tool, gravity, *, viscous=None, coulomb=None, coulomb_velocity=None, stribeck=None, stribeck_velocity=None, rotor_inertia=None, gear_ratio=None, parents=None, frame_names=None, frames=None, mimic=None, tool_joint=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         joint_types: Vec<String>,
@@ -119,6 +162,11 @@ impl PyModel {
         stribeck_velocity: Option<Vec<f64>>,
         rotor_inertia: Option<Vec<f64>>,
         gear_ratio: Option<Vec<f64>>,
+        parents: Option<Vec<i64>>,
+        frame_names: Option<(String, Vec<String>, String)>,
+        frames: Option<Vec<(String, i64, PyReadonlyArray2<f64>)>>,
+        mimic: Option<Vec<(i64, i64, f64, f64)>>,
+        tool_joint: Option<i64>,
     ) -> PyResult<Self> {
         let n = joint_types.len();
         let d0 = Drive::default();
@@ -175,6 +223,42 @@ impl PyModel {
         let mut b = ModelBuilder::new()
             .gravity(Vec3::new(gravity[0], gravity[1], gravity[2]))
             .tool(se3_from("tool", &tool_m)?);
+        let index = |what: &str, v: i64, base_ok: bool| -> PyResult<Option<usize>> {
+            match v {
+                -1 if base_ok => Ok(None),
+                v if v >= 0 && (v as usize) < n => Ok(Some(v as usize)),
+                v => Err(ModelError::new_err(format!(
+                    "{what}: expected a joint index 0..{}{}, got {v}",
+                    n.saturating_sub(1),
+                    if base_ok { " or -1 (the base)" } else { "" }
+                ))),
+            }
+        };
+        if let Some(p) = &parents {
+            if p.len() != n {
+                return Err(shape_err("parents", &format!("({n},)"), &[p.len()]));
+            }
+        }
+        if let Some(t) = tool_joint {
+            if let Some(j) = index("tool_joint", t, false)? {
+                b = b.tool_on(j);
+            }
+        }
+        if let Some((base, links, tool_name)) = frame_names {
+            b = b.frame_names(base, links, tool_name);
+        }
+        for (name, joint, pose) in frames.unwrap_or_default() {
+            check("frames", pose.shape(), &[4, 4], "(4, 4)")?;
+            let m: Vec<f64> = pose.as_array().iter().copied().collect();
+            let joint = index(&format!("frame {name:?}"), joint, true)?;
+            let t = se3_from(&format!("frame {name:?} pose"), &m)?;
+            b = b.frame(name, joint, t);
+        }
+        for (j, src, mult, off) in mimic.unwrap_or_default() {
+            let jj = index("mimic joint", j, false)?.unwrap_or(0);
+            let ss = index("mimic source", src, false)?.unwrap_or(0);
+            b = b.mimic(jj, ss, mult, off);
+        }
         for i in 0..n {
             let joint_type = match joint_types[i].as_str() {
                 "revolute" => JointType::Revolute,
@@ -198,7 +282,7 @@ impl PyModel {
                 .collect();
             let post_i = se3_from(&format!("joint {i} link offset (post)"), &m)?;
             let inertia = Mat3::from_fn(|r, c| inertias[[i, r, c]]);
-            b = b.joint(JointSpec {
+            let spec = JointSpec {
                 joint_type,
                 pre: pre_i,
                 post: post_i,
@@ -220,16 +304,83 @@ impl PyModel {
                     rotor_inertia: rotor_inertia[i],
                     gear_ratio: gear_ratio[i],
                 },
-            });
+            };
+            b = match &parents {
+                None => b.joint(spec),
+                Some(p) => b.joint_on(spec, index(&format!("parents[{i}]"), p[i], true)?),
+            };
         }
         let model = guard(|| b.build())?;
         Ok(PyModel { model })
     }
 
-    /// Number of joints.
+    /// Number of independent coordinates (the length of q): the moving joints that are not mimics.
     #[getter]
     fn n(&self) -> usize {
         self.model.n()
+    }
+
+    /// Number of moving joints (bodies), mimic joints included.
+    #[getter]
+    fn nb(&self) -> usize {
+        self.model.nb()
+    }
+
+    /// Whether the model is a plain serial chain (parent of joint i is joint i - 1, no mimic, the
+    /// tool on the last body): the chain fast paths apply.
+    #[getter]
+    fn is_chain(&self) -> bool {
+        self.model.is_chain()
+    }
+
+    /// The name of every frame, in the order of fk_all: the base, the link frame of each moving
+    /// joint, the tool, then the extra frames.
+    #[getter]
+    fn frame_names(&self) -> Vec<String> {
+        self.model.frames().iter().map(|f| f.name.clone()).collect()
+    }
+
+    /// The joint carrying each frame of frame_names (-1: the base).
+    #[getter]
+    fn frame_joints(&self) -> Vec<i64> {
+        self.model
+            .frames()
+            .iter()
+            .map(|f| f.joint.map_or(-1, |j| j as i64))
+            .collect()
+    }
+
+    /// The parent joint of each moving joint (-1: the base).
+    #[getter]
+    fn parents(&self) -> Vec<i64> {
+        self.model
+            .joints()
+            .iter()
+            .map(|j| j.parent.map_or(-1, |p| p as i64))
+            .collect()
+    }
+
+    /// The coupling (G, b) of every joint to the independent coordinates, q_full = G q + b:
+    /// G (nb, n), b (nb,).
+    #[getter]
+    fn coupling<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> (
+        Bound<'py, numpy::PyArray2<f64>>,
+        Bound<'py, numpy::PyArray1<f64>>,
+    ) {
+        let (nb, n) = (self.model.nb(), self.model.n());
+        let mut g = numpy::ndarray::Array2::<f64>::zeros((nb, n));
+        let mut b = numpy::ndarray::Array1::<f64>::zeros(nb);
+        for (j, c) in self.model.couplings().iter().enumerate() {
+            g[[j, c.index]] = c.multiplier;
+            b[j] = c.offset;
+        }
+        (
+            numpy::PyArray2::from_owned_array(py, g),
+            numpy::PyArray1::from_owned_array(py, b),
+        )
     }
 }
 

@@ -12,6 +12,8 @@
 //!     #[pyo3(signature = (q, qd, f_tool = None, *, flag = true, out = None))]
 //!     fn name(q, qd) wrench f_tool options(flag: bool) -> |n| Per::vector(n);
 //!     before { let x = check(flag)?; }              // optional: runs before the arrays are read
+//!                                                   // (`model m` after the options names the
+//!                                                   // core model for `before` and the shape)
 //!     one |m, d, o| core_call(m, d, q, qd, f_tool, o);    // one state, this thread's workspace
 //!     many |m, o| core_batch(m, q, qd, f_tool, o)        // a batch, without the GIL
 //! }
@@ -25,7 +27,7 @@ macro_rules! model_method {
     (
         $(#[$($attr:tt)*])*
         fn $name:ident($($x:ident),+) $(wrench $w:ident)? $(options($($kw:ident: $kwty:ty),+))?
-            -> |$pn:ident| $per:expr;
+            $(model $mm:ident)? -> |$pn:ident| $per:expr;
         $(before { $($pre:stmt;)* })?
         one |$m:ident, $d:ident, $o:ident| $one:expr;
         many $($many:tt)+
@@ -42,6 +44,7 @@ macro_rules! model_method {
                 $($($kw: $kwty,)+)?
                 out: Option<&pyo3::Bound<'py, pyo3::PyAny>>,
             ) -> pyo3::PyResult<pyo3::Bound<'py, pyo3::PyAny>> {
+                $(let $mm = &self.model;)?
                 $($($pre;)*)?
                 let n = self.model.n();
                 $(let $x = $crate::arrays::joint_values_held(py, $x, n, stringify!($x))?;)+
