@@ -834,3 +834,25 @@ def test_cli_numeric_and_errors():
         r = runner.invoke(app, args)
         assert r.exit_code == 2, (args, r.output)
         assert message in " ".join(r.output.split()), (args, r.output)
+
+
+def test_numeric_ik_of_a_named_frame_moves_only_the_joints_on_its_path():
+    """IK for link frame 3 ("forearm") of the PRRR arm: theta4 is not on its path, so it stays at its start
+    (q0, then also in every restart), and the frame reaches the target to the tolerance."""
+    robot = armlab.load("prrr")
+    q_goal = np.array([0.25, 0.4, -0.6, 1.1])
+    target = robot.fk(q_goal, frame="forearm")
+    q0 = np.array([0.1, -0.3, -0.2, -0.7])
+    res = robot.ik_numeric(target, task="position", q0=q0, frame="forearm", attempts=20)
+    assert res.success
+    assert res.q[3] == q0[3]
+    np.testing.assert_allclose(robot.fk(res.q, "forearm")[:3, 3], target[:3, 3], atol=1e-9)
+    # the same through restarts: a start far away fails, the restarts keep theta4
+    far = robot.ik_numeric(target, task="position", q0=q0, frame="forearm", max_iter=1, attempts=5)
+    assert far.q[3] == q0[3]
+    # a batch, by frame index
+    k = robot.frames.index("forearm")
+    batch = robot.ik_numeric(np.stack([target, target]), task="position", q0=q0, frame=k)
+    assert batch.success.all() and (batch.q[:, 3] == q0[3]).all()
+    with pytest.raises(armlab.ArgumentError, match="no frame named"):
+        robot.ik_numeric(target, frame="wrist")

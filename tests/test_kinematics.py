@@ -243,7 +243,7 @@ def test_singular_values_of_any_frame_in_either_axes_are_the_same():
     rotation of its linear and of its angular rows): one value for "base" and "local"."""
     robot = armlab.load("prrr")
     q = robot.pose("home")
-    for frame in (None, "tool", "link3"):
+    for frame in (None, "tool", "forearm"):
         s = armlab.kinematics.singular_values(robot, q, frame=frame)
         for axes in ("base", "local"):
             want = np.linalg.svd(robot.jacobian(q, frame, axes), compute_uv=False)
@@ -275,8 +275,7 @@ def test_jacobian_frames_and_axes_are_checked():
     # the base frame does not move; the tool frame is the default; every frame by name or index
     np.testing.assert_array_equal(robot.jacobian(z, "base"), np.zeros((6, 4)))
     np.testing.assert_array_equal(robot.jacobian(z, "tool"), robot.jacobian(z))
-    names = robot.frames if hasattr(robot, "frames") else robot._core.frame_names
-    for k, name in enumerate(names):
+    for k, name in enumerate(robot.frames):
         np.testing.assert_array_equal(robot.fk(z, name), robot.fk_all(z)[k])
         np.testing.assert_array_equal(robot.fk(z, k), robot.fk_all(z)[k])
 

@@ -175,6 +175,7 @@ def ik_numeric(
     all_solutions: bool,
     joint_limits: bool,
     names: list[str],
+    frame: str | int | None = None,
 ) -> dict[str, Any]: ...
 def ik_numeric_batch(
     model: Model,
@@ -191,6 +192,7 @@ def ik_numeric_batch(
     lam: float | None,
     all_solutions: bool,
     joint_limits: bool,
+    frame: str | int | None = None,
 ) -> tuple[_F64, NDArray[np.bool_], _F64, _F64, NDArray[np.uint32], NDArray[np.uint32]]: ...
 
 # Simulation (armlab.sim).

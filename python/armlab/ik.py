@@ -402,8 +402,10 @@ def _solve_numeric(
     lam: float | None = None,
     all_solutions: bool = False,
     joint_limits: bool = True,
+    frame: str | int | None = None,
 ) -> IkResult | IkBatchResult:
-    """:meth:`Robot.ik_numeric`: damped least squares / Levenberg-Marquardt for any chain."""
+    """:meth:`Robot.ik_numeric`: damped least squares / Levenberg-Marquardt for any chain or tree,
+    for the frame ``frame`` (a name of ``robot.frames``; None: the tool)."""
     t = _target(T_target)
     tp, tr = _tols(tol, tol_orientation)
     name, w, desc = _task(task, weights)
@@ -414,12 +416,13 @@ def _solve_numeric(
         d = _core.ik_numeric(
             robot._core, t, name, w, _start(q0, robot.n, None), seed, int(attempts),
             int(max_iter), tp, tr, damping, lam_v, bool(all_solutions), bool(joint_limits),
-            list(robot.joint_names),
+            list(robot.joint_names), frame=frame,
         )  # fmt: skip
         return _result(d, desc)
     q, su, pe, re, it, co = _core.ik_numeric_batch(
         robot._core, t, name, w, _start(q0, robot.n, t.shape[0]), seed, int(attempts),
         int(max_iter), tp, tr, damping, lam_v, bool(all_solutions), bool(joint_limits),
+        frame=frame,
     )  # fmt: skip
     return IkBatchResult(
         q=q,

@@ -264,10 +264,11 @@ fn lm_solver(
     Ok(s)
 }
 
-/// Numeric (LM) IK of one target (4, 4) for any chain: a dict (see `armlab.ik`).
+/// Numeric (LM) IK of one target (4, 4) for any chain or tree and any frame (None: the tool): a
+/// dict (see `armlab.ik`).
 #[pyfunction]
 #[pyo3(signature = (model, target, task, weights, q0, seed, attempts, max_iter, tol_position,
-                    tol_orientation, damping, lam, all_solutions, joint_limits, names))]
+                    tol_orientation, damping, lam, all_solutions, joint_limits, names, frame=None))]
 #[allow(clippy::too_many_arguments)]
 fn ik_numeric<'py>(
     py: Python<'py>,
@@ -286,8 +287,10 @@ fn ik_numeric<'py>(
     all_solutions: bool,
     joint_limits: bool,
     names: Vec<String>,
+    frame: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let m = model.get();
+    let k = crate::frame_arg(&m.model, frame)?;
     let (t, rows) = targets(&target)?;
     if rows.is_some() {
         return Err(shape_err("T_target", "(4, 4)", target.shape()));
@@ -306,6 +309,7 @@ fn ik_numeric<'py>(
             )?;
             s.q0 = q0;
             s.joint_names = names;
+            s.frame = Some(k);
             let t = ik::target_from_row_major("T_target", t)?;
             s.solve_with(model_ref, &t)
         })
@@ -328,7 +332,7 @@ type NumericBatch<'py> = (
 /// count (N,))`.
 #[pyfunction]
 #[pyo3(signature = (model, target, task, weights, q0, seed, attempts, max_iter, tol_position,
-                    tol_orientation, damping, lam, all_solutions, joint_limits))]
+                    tol_orientation, damping, lam, all_solutions, joint_limits, frame=None))]
 #[allow(clippy::too_many_arguments)]
 fn ik_numeric_batch<'py>(
     py: Python<'py>,
@@ -346,8 +350,10 @@ fn ik_numeric_batch<'py>(
     lam: Option<f64>,
     all_solutions: bool,
     joint_limits: bool,
+    frame: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<NumericBatch<'py>> {
     let m = model.get();
+    let k = crate::frame_arg(&m.model, frame)?;
     let n = m.model.n();
     let (t, rows) = targets(&target)?;
     let Some(count) = rows else {
@@ -374,7 +380,7 @@ fn ik_numeric_batch<'py>(
         let model_ref = &m.model;
         py.detach(|| {
             guard(|| {
-                let s = lm_solver(
+                let mut s = lm_solver(
                     task,
                     weights,
                     (damping, lam),
@@ -383,6 +389,7 @@ fn ik_numeric_batch<'py>(
                     all_solutions,
                     joint_limits,
                 )?;
+                s.frame = Some(k);
                 s.solve_batch(model_ref, t, &q0, out)
             })
         })?;

@@ -1,4 +1,5 @@
-//! Numeric inverse kinematics for any chain: damped least squares / Levenberg-Marquardt.
+//! Numeric inverse kinematics for any chain or tree and any named frame: damped least squares /
+//! Levenberg-Marquardt.
 //!
 //! Source: J. Haviland and P. Corke, "Manipulator Differential Kinematics Part I", arXiv 2207.01796
 //! (2022), sec. 6 (eqs. 47-52), the same scheme as Robotics Toolbox for Python's `ikine_LM`. Each
@@ -36,8 +37,8 @@ use crate::data::Data;
 use crate::error::{check_finite, check_len, Error, Result};
 use crate::ik::task::Task;
 use crate::ik::{
-    fmt_q, into_limits, pose_residual, residual_norms, same_q, target_from_row_major, tool_pose_at,
-    Candidate, IkResult, IkSolver, DEFAULT_TOL, DISTINCT_TOL,
+    fmt_q, frame_pose_at, into_limits, pose_residual, residual_norms, same_q,
+    target_from_row_major, Candidate, IkResult, IkSolver, DEFAULT_TOL, DISTINCT_TOL,
 };
 use crate::kinematics::{self as kin, JacobianFrame};
 use crate::math::cholesky_solve_in_place;
@@ -115,6 +116,9 @@ pub struct LmSolver {
     pub joint_limits: bool,
     /// Joint names for the reason text.
     pub joint_names: Vec<String>,
+    /// The frame of `model.frames()` the task is for (`None`: the tool). Only the coordinates on
+    /// its support move; the others stay at their start (`q0`, or the middle of their limits).
+    pub frame: Option<usize>,
 }
 
 impl LmSolver {
@@ -134,7 +138,25 @@ impl LmSolver {
             all_solutions: false,
             joint_limits: true,
             joint_names: Vec::new(),
+            frame: None,
         }
+    }
+
+    /// The frame the task is for, an index of `model.frames()`.
+    #[inline]
+    fn frame_of(&self, model: &Model) -> usize {
+        self.frame.unwrap_or(model.tool_frame())
+    }
+
+    /// Whether each coordinate moves the task's frame (it drives a joint on the frame's support).
+    fn moving(&self, model: &Model) -> Vec<bool> {
+        let mut out = vec![false; model.n()];
+        if let Some(body) = model.frames()[self.frame_of(model)].joint {
+            for &j in model.support(body) {
+                out[model.couplings()[j].index] = true;
+            }
+        }
+        out
     }
 
     /// Checks the settings against `model`.
@@ -177,6 +199,9 @@ impl LmSolver {
             check_len("q0", q0, model.n())?;
             check_finite("q0", q0)?;
         }
+        if let Some(k) = self.frame {
+            kin::check_frame(model, k)?;
+        }
         Ok(())
     }
 
@@ -208,6 +233,7 @@ impl LmSolver {
         q0: Option<&[f64]>,
         rng: &mut SplitMix,
         q: &mut [f64],
+        moving: &[bool],
     ) {
         if k == 0 {
             match q0 {
@@ -226,7 +252,15 @@ impl LmSolver {
             }
             return;
         }
-        for (v, j) in q.iter_mut().zip(model.coordinates()) {
+        // A restart draws the coordinates that move the frame and keeps the others at the first
+        // start (`moving` is false for them).
+        if moving.iter().any(|m| !m) {
+            self.start(model, 0, q0, rng, q, moving);
+        }
+        for (i, (v, j)) in q.iter_mut().zip(model.coordinates()).enumerate() {
+            if !moving[i] {
+                continue;
+            }
             let span = match j.joint_type {
                 JointType::Revolute => std::f64::consts::PI,
                 JointType::Prismatic => 1.0,
@@ -251,8 +285,13 @@ impl LmSolver {
                 return (true, it, cost);
             }
             // J of the task at q (FK already in ws.data from error_at).
-            let reached = kin::tool_pose(model, &ws.data);
-            kin::jacobian_into(model, &ws.data, JacobianFrame::Base, &mut ws.j);
+            let k = self.frame_of(model);
+            let reached = kin::frame_pose(model, &ws.data, k);
+            if k == model.tool_frame() {
+                kin::jacobian_into(model, &ws.data, JacobianFrame::Base, &mut ws.j);
+            } else {
+                kin::frame_jacobian_into(model, &ws.data, k, JacobianFrame::Base, &mut ws.j);
+            }
             self.task.jacobian_in_place(&reached, &mut ws.j, n);
             // A = J^T W J + W_n, g = J^T W e; joints held at a limit that the step would cross
             // are taken out (an active set), so the others can still move.
@@ -373,7 +412,8 @@ impl LmSolver {
     #[inline]
     fn error_at(&self, model: &Model, target: &Se3, q: &[f64], data: &mut Data) -> [f64; 6] {
         kin::forward_unchecked(model, data, q);
-        self.task.error(&kin::tool_pose(model, data), target)
+        let reached = kin::frame_pose(model, data, self.frame_of(model));
+        self.task.error(&reached, target)
     }
 
     /// Runs the attempts; the core of [`LmSolver::solve_with`] (no text).
@@ -394,8 +434,9 @@ impl LmSolver {
             attempts_used: 0,
             first_success_attempt: None,
         };
+        let moving = self.moving(model);
         for k in 0..self.attempts {
-            self.start(model, k, q0, rng, &mut ws.q);
+            self.start(model, k, q0, rng, &mut ws.q, &moving);
             let (ok, it, cost) = self.attempt(model, target, ws);
             out.iterations += it;
             out.attempts_used = k + 1;
@@ -441,7 +482,8 @@ impl LmSolver {
         } else {
             out.best_q.clone()
         };
-        let reached = tool_pose_at(model, &q);
+        let frame = self.frame_of(model);
+        let reached = frame_pose_at(model, &q, frame);
         let e = self.task.error(&reached, target);
         let full = pose_residual(&reached, target);
         let (pe, re_full) = residual_norms(&full);
@@ -455,7 +497,7 @@ impl LmSolver {
         let mut candidates: Vec<Candidate> = solutions
             .iter()
             .map(|s| {
-                let t = tool_pose_at(model, s);
+                let t = frame_pose_at(model, s, frame);
                 let r = pose_residual(&t, target);
                 let (p, o) = residual_norms(&r);
                 Candidate {
@@ -633,7 +675,10 @@ impl LmSolver {
                 .min_by(|a, b| dist(a).total_cmp(&dist(b)))
                 .unwrap_or(&o.best_q);
             q.copy_from_slice(best);
-            let r = pose_residual(&tool_pose_at(model, best), &parsed[i]);
+            let r = pose_residual(
+                &frame_pose_at(model, best, self.frame_of(model)),
+                &parsed[i],
+            );
             let (p, w) = residual_norms(&r);
             *su = !o.solutions.is_empty();
             *pe = p;
