@@ -19,15 +19,19 @@ from armlab.model import design as _design
 from armlab.model.parts import (
     DRIVE_DEFAULTS,
     JOINT_TYPES,
+    UNSUPPORTED_JOINTS,
     DHRow,
+    Frame,
     Joint,
     Link,
-    align_z,
     check_inertial,
     dh_row,
+    general_joint,
     pose_matrix,
+    unsupported_joint,
 )
 from armlab.model.robot import CONVENTIONS, DEFAULT_GRAVITY, Robot
+from armlab.model.tree import frame_link_names
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -39,40 +43,20 @@ HEADER = (
     "# Units: SI (m, kg, s, rad, N, N m); every value below is in SI.\n"
 )
 
-TOP_KEYS = {
-    "format",
-    "name",
-    "description",
-    "source",
-    "units",
-    "convention",
-    "gravity",
-    "base",
-    "tool",
-    "joint",
-    "link",
-    "base_shape",
-    "poses",
-    "controller",
-    "materials",
-    "experiment",
-}
+TOP_KEYS = set(
+    "format name description source units convention gravity base tool joint link base_shape "
+    "poses controller materials experiment frame link_names".split()
+)
 POSE_KEYS = {"xyz", "rpy", "matrix"}
 DH_JOINT_KEYS = {"name", "type", "a", "alpha", "d", "theta", "offset", "limits", "velocity_limit"}
-DRIVE_KEYS = {
-    "viscous",
-    "coulomb",
-    "coulomb_velocity",
-    "stribeck",
-    "stribeck_velocity",
-    "rotor_inertia",
-    "gear_ratio",
-}
+DRIVE_KEYS = set(DRIVE_DEFAULTS)
 #: drive keys that must be > 0 (the others must be >= 0)
 DRIVE_POSITIVE = {"coulomb_velocity", "stribeck_velocity", "gear_ratio"}
 DH_JOINT_KEYS |= {"effort_limit"} | DRIVE_KEYS
 GENERAL_JOINT_KEYS = {"name", "type", "xyz", "rpy", "axis", "offset", "limits", "velocity_limit"}
-GENERAL_JOINT_KEYS |= {"effort_limit"} | DRIVE_KEYS
+GENERAL_JOINT_KEYS |= {"effort_limit", "parent", "mimic", "post"} | DRIVE_KEYS
+MIMIC_KEYS = {"joint", "multiplier", "offset"}
+FRAME_KEYS = {"name", "parent", "xyz", "rpy", "matrix"}
 LINK_KEYS = {"name", "mass", "com", "inertia", "shape"}
 SUFFIXES = {"_mm": 1e-3, "_deg": math.pi / 180.0}
 
@@ -212,6 +196,8 @@ def _joint(ctx: _Ctx, raw: Any, i: int, convention: str) -> Joint:
     _check_keys(ctx, t, allowed, where)
     name = _str(ctx, t.get("name", f"q{i + 1}"), f"{where}.name")
     jt = _str(ctx, _require(ctx, t, "type", where), f"{where}.type")
+    if jt in UNSUPPORTED_JOINTS:
+        raise ctx.parse(f"{where}.type", unsupported_joint(name, jt))
     if jt not in JOINT_TYPES:
         hint = did_you_mean(jt, JOINT_TYPES)
         raise ctx.parse(f"{where}.type", f"expected 'revolute' or 'prismatic', got {jt!r}{hint}")
@@ -243,26 +229,20 @@ def _joint(ctx: _Ctx, raw: Any, i: int, convention: str) -> Joint:
         xyz = _vec(ctx, t.get("xyz", [0.0, 0.0, 0.0]), 3, f"{where}.xyz")
         rpy = _vec(ctx, t.get("rpy", [0.0, 0.0, 0.0]), 3, f"{where}.rpy")
         axis = _vec(ctx, t.get("axis", [0.0, 0.0, 1.0]), 3, f"{where}.axis")
-        norm = float(np.linalg.norm(axis))
-        if norm < 1e-12:
+        if float(np.linalg.norm(axis)) < 1e-12:
             raise ctx.model(f"{where}.axis", "expected a non-zero vector")
-        align = np.eye(4)
-        align[:3, :3] = align_z(axis / norm)
-        return Joint(
-            name,
-            jt,
-            lim,
-            vel,
-            eff,
-            dh=None,
-            offset=offset,
-            pre=pose_matrix(xyz, rpy) @ align,
-            post=align.T.copy(),
-            xyz=tuple(xyz),
-            rpy=tuple(rpy),
-            axis=tuple(axis),
-            **drive,
-        )
+        post = None
+        if "post" in t:  # the link frame in the moved frame, as xyz and rpy
+            pt = _convert_units(ctx, _table(ctx, t["post"], f"{where}.post"), f"{where}.post")
+            _check_keys(ctx, pt, {"xyz", "rpy"}, f"{where}.post")
+            post = tuple(
+                _vec(ctx, pt.get(k, [0.0, 0.0, 0.0]), 3, f"{where}.post.{k}")
+                for k in ("xyz", "rpy")
+            )
+        return general_joint(
+            name, jt, lim, xyz, rpy, axis, velocity_limit=vel, effort_limit=eff, offset=offset,
+            post_xyz_rpy=post, **drive,
+        )  # fmt: skip
     vals = {k: _num(ctx, t.get(k, 0.0), f"{where}.{k}") for k in ("a", "alpha", "d", "theta")}
     try:
         row = dh_row(
@@ -338,10 +318,11 @@ def parse(data: Mapping[str, Any], path: Path | str) -> Robot:
         raise ctx.parse(
             "convention", f"expected one of {', '.join(CONVENTIONS)}, got {convention!r}{hint}"
         )
+    names = _frame_names(ctx, data)
     texts = {k: _str(ctx, data.get(k, ""), k) for k in ("description", "source", "units")}
     gravity = _vec(ctx, data.get("gravity", list(DEFAULT_GRAVITY)), 3, "gravity")
-    base = _pose(ctx, data["base"], "base") if "base" in data else None
-    tool = _pose(ctx, data["tool"], "tool") if "tool" in data else None
+    base = _pose(ctx, _without(data["base"], "name"), "base") if "base" in data else None
+    tool = _pose(ctx, _without(data["tool"], "name", "link"), "tool") if "tool" in data else None
 
     materials = _materials(ctx, data)
     user_materials = {k: materials[k] for k in data.get("materials", {})}
@@ -350,21 +331,26 @@ def parse(data: Mapping[str, Any], path: Path | str) -> Robot:
     if not isinstance(raw_joints, list) or not raw_joints:
         raise ctx.parse("joint", "expected at least one [[joint]] table")
     joints = [_joint(ctx, j, i, convention) for i, j in enumerate(raw_joints)]
-    n = len(joints)
+    nb = len(joints)
 
     raw_links = data.get("link", [])
     if not isinstance(raw_links, list):
         raise ctx.parse("link", "expected an array of tables ([[link]])")
-    if raw_links and len(raw_links) != n:
-        raise ctx.model("link", f"expected one [[link]] per joint ({n}), got {len(raw_links)}")
+    if raw_links and len(raw_links) != nb:
+        raise ctx.model("link", f"expected one [[link]] per joint ({nb}), got {len(raw_links)}")
     links = [_link(ctx, t, i, materials) for i, t in enumerate(raw_links)] or None
+    link_names = _link_names(ctx, data, links, nb)
+    tree = _tree_of(ctx, raw_joints, link_names, names)
+    frames = _frames(ctx, data.get("frame", []))
+    coords = [j for j in joints if j.name not in tree["mimic"]]
+    n = len(coords)
 
     raw_base = data.get("base_shape", [])
     if not isinstance(raw_base, list):
         raise ctx.parse("base_shape", "expected an array of tables ([[base_shape]])")
     base_shapes = [_shape(ctx, s, f"base_shape[{k}]", materials) for k, s in enumerate(raw_base)]
 
-    lim = np.array([j.limits for j in joints])
+    lim = np.array([j.limits for j in coords])
     poses = _poses(ctx, data, lim)
     gains = _gains(ctx, data, n)
     experiments = _experiments(ctx, data.get("experiment", {}), n, poses, lim)
@@ -383,11 +369,99 @@ def parse(data: Mapping[str, Any], path: Path | str) -> Robot:
             materials=user_materials,
             experiments=experiments,
             path=path,
+            frames=frames,
+            base_name=names[0],
+            tool_name=names[1],
+            tool_link=names[2],
+            link_names=None if links else link_names,
+            **tree,
             **texts,
         )
     except ModelError as e:
         msg = str(e)
         raise ModelError(msg if msg.startswith(str(path)) else f"{path}: {msg}") from None
+
+
+def _link_names(ctx: _Ctx, data: Mapping[str, Any], links: list | None, nb: int) -> list[str]:
+    """The links' names: from ``[[link]]``, else ``link_names`` (a kinematics-only model), else
+    ``link1``, ``link2``, ..."""
+    if "link_names" in data:
+        if links:
+            raise ctx.parse("link_names", "give the names in [[link]] when the links are given")
+        raw = data["link_names"]
+        if not isinstance(raw, list) or len(raw) != nb:
+            raise ctx.parse("link_names", f"expected a list of {nb} names (one per joint)")
+        return [_str(ctx, v, f"link_names[{i}]") for i, v in enumerate(raw)]
+    return [lk.name for lk in links] if links else [f"link{i + 1}" for i in range(nb)]
+
+
+def _without(raw: Any, *keys: str) -> Any:
+    """``raw`` (a table) without ``keys``; anything else as it is."""
+    return {k: v for k, v in raw.items() if k not in keys} if isinstance(raw, Mapping) else raw
+
+
+def _frame_names(ctx: _Ctx, data: Mapping[str, Any]) -> tuple[str, str, str | None]:
+    """``(base name, tool name, tool link or None)`` from ``[base] name`` and ``[tool] name, link``."""
+    base = _table(ctx, data.get("base", {}), "base")
+    tool = _table(ctx, data.get("tool", {}), "tool")
+    link = _str(ctx, tool["link"], "tool.link") if "link" in tool else None
+    return (
+        _str(ctx, base.get("name", "base"), "base.name"),
+        _str(ctx, tool.get("name", "tool"), "tool.name"),
+        link,
+    )
+
+
+def _tree_of(
+    ctx: _Ctx, raw_joints: list, link_names: list[str], names: tuple[str, str, str | None]
+) -> dict[str, Any]:
+    """The ``parents`` and ``mimic`` keywords of :class:`Robot` from each ``[[joint]]``'s
+    ``parent`` (a link name; default the previous joint's link) and ``mimic`` table."""
+    frame_names = frame_link_names(link_names, names[0], names[1])
+    parents: list[int] = []
+    mimic: dict[str, tuple[str, float, float]] = {}
+    for i, raw in enumerate(raw_joints):
+        where = f"joint[{i}]"
+        p = i - 1
+        if "parent" in raw:
+            ref = _str(ctx, raw["parent"], f"{where}.parent")
+            if ref == names[0]:
+                p = -1
+            elif ref in frame_names:
+                p = frame_names.index(ref)
+            else:
+                hint = did_you_mean(ref, [names[0], *frame_names])
+                raise ctx.model(
+                    f"{where}.parent",
+                    f"no link named {ref!r}{hint}; links: {[names[0], *frame_names]}",
+                )
+        parents.append(p)
+        if "mimic" in raw:
+            w = f"{where}.mimic"
+            t = _table(ctx, raw["mimic"], w)
+            _check_keys(ctx, t, MIMIC_KEYS, w)
+            mimic[str(raw.get("name", f"q{i + 1}"))] = (
+                _str(ctx, _require(ctx, t, "joint", w), f"{w}.joint"),
+                _num(ctx, t.get("multiplier", 1.0), f"{w}.multiplier"),
+                _num(ctx, t.get("offset", 0.0), f"{w}.offset"),
+            )
+    chain = parents == list(range(-1, len(raw_joints) - 1))
+    return {"parents": None if chain else parents, "mimic": mimic}
+
+
+def _frames(ctx: _Ctx, raw: Any) -> list[Frame]:
+    """The ``[[frame]]`` tables: a name, the parent link's name and a pose in its frame."""
+    if not isinstance(raw, list):
+        raise ctx.parse("frame", "expected an array of tables ([[frame]])")
+    out = []
+    for k, t in enumerate(raw):
+        where = f"frame[{k}]"
+        t = _table(ctx, t, where)
+        _check_keys(ctx, t, FRAME_KEYS, where)
+        name = _str(ctx, _require(ctx, t, "name", where), f"{where}.name")
+        parent = _str(ctx, _require(ctx, t, "parent", where), f"{where}.parent")
+        out.append(Frame(name, parent, _pose(ctx, _without(t, "name", "parent"), where)))
+    return out
 
 
 def _materials(ctx: _Ctx, data: Mapping[str, Any]) -> dict[str, float]:

@@ -3,19 +3,77 @@
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-from typing import TYPE_CHECKING
+import math
+from collections.abc import Iterable, Sequence
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from armlab.errors import ModelError
+from armlab.errors import ModelError, ShapeError
 from armlab.model import design as _design
-from armlab.model.parts import DRIVE_DEFAULTS, DHRow, Joint, Link, _rot_x, _trans
+from armlab.model.parts import (
+    DRIVE_DEFAULTS,
+    DHRow,
+    Joint,
+    Link,
+    _rot_x,
+    _trans,
+    check_inertial,
+    dh_row,
+)
 
 if TYPE_CHECKING:
     from armlab.model.robot import Robot
 
-__all__ = ["dh_parts"]
+__all__ = ["dh_joints_links", "dh_parts"]
+
+
+def dh_joints_links(
+    dh: Iterable[Any],
+    convention: str,
+    joint_types: Sequence[str] | None,
+    names: Sequence[str] | None,
+    limits: Any,
+    masses: Sequence[float] | None,
+    coms: Any,
+    inertias: Any,
+) -> tuple[list[Joint], list[Link] | None]:
+    """The joints and links of :meth:`Robot.from_dh <armlab.model.robot.Robot.from_dh>`: rows, limits
+    (n, 2) m / rad, masses (n,) kg, coms (n, 3) m, inertias (n, 3, 3) kg m^2, checked."""
+    if convention not in ("modified", "standard"):
+        raise ModelError(f"convention: expected 'modified' or 'standard', got {convention!r}")
+    rows: list[DHRow] = []
+    for i, r in enumerate(dh):
+        jt = joint_types[i] if joint_types is not None else None
+        rows.append(dh_row(r, jt, f"dh[{i}]"))
+    n = len(rows)
+    lim = np.full((n, 2), [-math.inf, math.inf]) if limits is None else np.asarray(limits, float)
+    if lim.shape != (n, 2):
+        raise ShapeError(f"limits: expected shape ({n}, 2), got {lim.shape}")
+    joints = []
+    for i, r in enumerate(rows):
+        pre, post = r.split(convention)
+        jname = names[i] if names is not None else f"q{i + 1}"
+        joints.append(
+            Joint(jname, r.joint_type, lim[i].copy(), dh=r, offset=r.offset, pre=pre, post=post)
+        )
+    links = None
+    if masses is not None:
+        m = np.asarray(masses, float).reshape(-1)
+        c = np.zeros((n, 3)) if coms is None else np.asarray(coms, float)
+        inertia = np.asarray(inertias, float) if inertias is not None else None
+        if inertia is None:
+            raise ModelError("inertias: required when masses are given (n, 3, 3) kg m^2")
+        if m.shape != (n,) or c.shape != (n, 3) or inertia.shape != (n, 3, 3):
+            raise ShapeError(
+                f"masses, coms, inertias: expected shapes ({n},), ({n}, 3), ({n}, 3, 3), "
+                f"got {m.shape}, {c.shape}, {inertia.shape}"
+            )
+        links = []
+        for i in range(n):
+            check_inertial(m[i], c[i], inertia[i], f"link[{i}]")
+            links.append(Link(f"link{i + 1}", float(m[i]), c[i].copy(), inertia[i].copy()))
+    return joints, links
 
 
 def dh_parts(robot: Robot, convention: str) -> tuple[list[Joint], list[Link] | None, np.ndarray]:

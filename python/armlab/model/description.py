@@ -34,6 +34,23 @@ def _floats(a: Any) -> list:
     return np.asarray(a, dtype=float).tolist()
 
 
+def _tree_keys(robot: Robot, i: int, d: dict[str, Any]) -> None:
+    """The general-convention keys of joint ``i``: its parent link (when not the previous joint's),
+    placement, axis, fixed part after the motion and mimic coupling."""
+    p = robot.parents[i]
+    if p != i - 1:
+        d["parent"] = robot.base_name if p < 0 else robot.link_names[p]
+    j = robot.joints[i]
+    d["xyz"] = [float(v) for v in j.xyz]
+    d["rpy"] = [float(v) for v in j.rpy]
+    d["axis"] = [float(v) for v in j.axis]
+    if j.post_xyz_rpy is not None:
+        d["post"] = {"xyz": list(j.post_xyz_rpy[0]), "rpy": list(j.post_xyz_rpy[1])}
+    if j.name in robot.mimic:
+        src, mult, off = robot.mimic[j.name]
+        d["mimic"] = {"joint": src, "multiplier": float(mult), "offset": float(off)}
+
+
 def to_dict(robot: Robot) -> dict[str, Any]:
     """A TOML-ready dict of ``robot`` in SI keys."""
     out: dict[str, Any] = {"format": 1, "name": robot.name}
@@ -43,14 +60,18 @@ def to_dict(robot: Robot) -> dict[str, Any]:
     out["convention"] = robot.convention
     out["gravity"] = _floats(robot.gravity_vector)
     out["base"] = _pose_dict(robot.base)
+    if robot.base_name != "base":
+        out["base"]["name"] = robot.base_name
     out["tool"] = _pose_dict(robot.tool)
+    if robot.tool_name != "tool":
+        out["tool"]["name"] = robot.tool_name
+    if robot.tool_link != robot.link_names[-1]:
+        out["tool"]["link"] = robot.tool_link
     joints = []
-    for j in robot.joints:
+    for i, j in enumerate(robot.joints):
         d: dict[str, Any] = {"name": j.name, "type": j.type}
         if robot.convention == "general":
-            d["xyz"] = [float(v) for v in j.xyz]
-            d["rpy"] = [float(v) for v in j.rpy]
-            d["axis"] = [float(v) for v in j.axis]
+            _tree_keys(robot, i, d)
         else:
             d.update(a=j.dh.a, alpha=j.dh.alpha, d=j.dh.d, theta=j.dh.theta)
         d["offset"] = float(j.offset)
@@ -64,6 +85,11 @@ def to_dict(robot: Robot) -> dict[str, Any]:
                 d[key] = float(getattr(j, key))
         joints.append(d)
     out["joint"] = joints
+    if robot.extra_frames:
+        out["frame"] = [
+            {"name": f.name, "parent": f.parent, **_pose_dict(np.asarray(f.pose))}
+            for f in robot.extra_frames
+        ]
     if robot.has_inertia:
         links = []
         for link in robot.links:
@@ -76,6 +102,8 @@ def to_dict(robot: Robot) -> dict[str, Any]:
                 d["shape"] = [s.to_spec() for s in link.shapes]
             links.append(d)
         out["link"] = links
+    elif [link.name for link in robot.links] != [f"link{i + 1}" for i in range(robot.nb)]:
+        out["link_names"] = [link.name for link in robot.links]
     if robot.base_shapes:
         out["base_shape"] = [s.to_spec() for s in robot.base_shapes]
     if robot.poses:

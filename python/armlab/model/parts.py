@@ -24,17 +24,30 @@ __all__ = [
     "DRIVE_DEFAULTS",
     "JOINT_TYPES",
     "DHRow",
+    "Frame",
     "Joint",
     "Link",
     "align_z",
     "check_inertial",
     "dh_row",
+    "general_joint",
+    "joint_motion",
     "payload_mass_properties",
     "pose_matrix",
     "rpy_of",
+    "xyz_rpy",
 ]
 
 JOINT_TYPES = ("revolute", "prismatic")
+#: Joint kinds of robot files that armlab refuses: it models fixed-base arms.
+UNSUPPORTED_JOINTS = ("floating", "planar", "ball", "free", "spherical")
+
+
+def unsupported_joint(name: str, kind: str) -> str:
+    """The message for a joint of a kind armlab does not model (floating, planar, ball, free)."""
+    return (
+        f"armlab models fixed-base arms of revolute and prismatic joints; joint {name!r} is {kind}"
+    )
 
 
 # ----------------------------------------------------------------------------------------------------
@@ -85,6 +98,18 @@ def rpy_of(r: np.ndarray) -> np.ndarray:
         roll = math.atan2(r[2, 1], r[2, 2])
         yaw = math.atan2(r[1, 0], r[0, 0])
     return np.array([roll, pitch, yaw])
+
+
+def xyz_rpy(m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``(xyz (3,) m, rpy (3,) rad)`` of a rigid transform (4, 4), the inverse of :func:`pose_matrix`
+    (to rounding)."""
+    m = np.asarray(m, dtype=float)
+    return m[:3, 3].copy(), rpy_of(m)
+
+
+def joint_motion(joint_type: str, value: float) -> np.ndarray:
+    """``RotZ(value)`` (rad) for a revolute joint, ``TransZ(value)`` (m) for a prismatic one, (4, 4)."""
+    return _rot_z(value) if joint_type == "revolute" else _trans(0.0, 0.0, value)
 
 
 def align_z(axis: np.ndarray) -> np.ndarray:
@@ -172,6 +197,9 @@ class Joint:
     stribeck_velocity: float = 1e-2  # m/s or rad/s
     rotor_inertia: float = 0.0  # kg m^2 at the motor
     gear_ratio: float = 1.0  # motor speed / joint speed
+    # general convention only: the link frame in the frame moved by the joint (None: identity),
+    # as (xyz, rpy); what a DH joint's fixed part after the motion becomes in a general tree
+    post_xyz_rpy: tuple[tuple[float, float, float], tuple[float, float, float]] | None = None
 
     @property
     def armature(self) -> float:
@@ -209,6 +237,99 @@ class Link:
     inertia: np.ndarray
     shapes: tuple[_design.Shape, ...] = ()
     explicit: bool = True
+
+
+@dataclass(frozen=True, eq=False)
+class Frame:
+    """A named frame fixed to a body: ``parent`` is the name of a link (or of the base) and ``pose``
+    (4, 4) the frame's pose in that link's frame (frame 0 for the base), ``T_parent_frame``.
+
+    >>> import numpy as np
+    >>> Frame("camera", "link2", np.eye(4)).parent
+    'link2'
+    """
+
+    name: str
+    parent: str
+    pose: np.ndarray = field(default_factory=lambda: np.eye(4))
+
+    def __post_init__(self) -> None:
+        pose = _arrays.matrix(self.pose, (4, 4), f"frame {self.name!r} pose").copy()
+        pose.flags.writeable = False
+        object.__setattr__(self, "pose", pose)
+
+
+def general_joint(
+    name: str,
+    joint_type: str,
+    limits: Any,
+    xyz: Sequence[float],
+    rpy: Sequence[float],
+    axis: Sequence[float],
+    *,
+    velocity_limit: float = math.inf,
+    effort_limit: float = math.inf,
+    offset: float = 0.0,
+    post_xyz_rpy: tuple[Sequence[float], Sequence[float]] | None = None,
+    **drive: float,
+) -> Joint:
+    """A joint of the general convention: placed at ``pose_matrix(xyz, rpy)`` (m, rad) in the parent
+    link frame, moving about (revolute) or along (prismatic) ``axis`` (3,) (any non-zero direction,
+    normalised) by ``q + offset``; the link frame is the moved frame, or ``post_xyz_rpy = (xyz, rpy)``
+    in it. ``limits`` (2,) m or rad; ``drive``: the :data:`DRIVE_DEFAULTS` keywords."""
+    a = np.asarray(axis, dtype=float)
+    norm = float(np.linalg.norm(a))
+    if not norm > 1e-12:
+        raise ModelError(f"joint {name!r}: expected a non-zero axis, got {a.tolist()}")
+    align = np.eye(4)
+    align[:3, :3] = align_z(a / norm)
+    post = align.T.copy()
+    post_t = None
+    if post_xyz_rpy is not None:
+        pxyz, prpy = (tuple(float(v) for v in x) for x in post_xyz_rpy)
+        post_t = (pxyz, prpy)
+        post = post @ pose_matrix(pxyz, prpy)
+    return Joint(
+        name,
+        joint_type,
+        np.asarray(limits, dtype=float).copy(),
+        velocity_limit,
+        effort_limit,
+        dh=None,
+        offset=float(offset),
+        pre=pose_matrix(xyz, rpy) @ align,
+        post=post,
+        xyz=tuple(float(v) for v in xyz),
+        rpy=tuple(float(v) for v in rpy),
+        axis=tuple(float(v) for v in a),
+        post_xyz_rpy=post_t,
+        **drive,
+    )
+
+
+def as_general(joint: Joint, placement: np.ndarray | None = None) -> Joint:
+    """``joint`` in the general convention, placed at ``placement @ pre`` (``placement`` (4, 4): the
+    old parent link frame in the new one; None: where it is). A DH joint becomes a z-axis joint with
+    its fixed part after the motion kept as ``post_xyz_rpy``; the motion is unchanged."""
+    x = np.eye(4) if placement is None else np.asarray(placement, dtype=float)
+    drive = {k: getattr(joint, k) for k in DRIVE_DEFAULTS}
+    common = dict(
+        velocity_limit=joint.velocity_limit, effort_limit=joint.effort_limit, offset=joint.offset
+    )
+    if joint.xyz is None:  # a DH joint: pre and post as they are, axis z
+        xyz, rpy = xyz_rpy(x @ joint.pre)
+        post = None if np.array_equal(joint.post, np.eye(4)) else xyz_rpy(joint.post)
+        return general_joint(
+            joint.name, joint.type, joint.limits, xyz, rpy, (0.0, 0.0, 1.0),
+            post_xyz_rpy=post, **common, **drive,
+        )  # fmt: skip
+    if placement is None:
+        return joint
+    xyz, rpy = xyz_rpy(x @ pose_matrix(joint.xyz, joint.rpy))
+    return general_joint(
+        joint.name, joint.type, joint.limits, xyz, rpy, joint.axis,
+        post_xyz_rpy=joint.post_xyz_rpy, **common, **drive,
+    )  # fmt: skip
 
 
 # ----------------------------------------------------------------------------------------------------

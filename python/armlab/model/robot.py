@@ -13,7 +13,6 @@ kinematics methods (:meth:`Robot.fk`, :meth:`Robot.jacobian`, ...) take ``q`` of
 
 from __future__ import annotations
 
-import math
 from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -23,21 +22,15 @@ import numpy as np
 from armlab import _arrays
 from armlab import ik as _ik
 from armlab import kinematics as _kinematics
-from armlab.errors import LimitError, ModelError, ShapeError, did_you_mean
+from armlab.errors import LimitError, ModelError, did_you_mean
 from armlab.ik import IkBatchResult, IkResult
+from armlab.model import configs as _configs
 from armlab.model import convert as _convert
 from armlab.model import description as _description
 from armlab.model import design as _design
+from armlab.model import tree as _tree
 from armlab.model.compiled import CompiledMethod, bind_compiled
-from armlab.model.parts import (
-    DRIVE_DEFAULTS,
-    DHRow,
-    Joint,
-    Link,
-    check_inertial,
-    dh_row,
-    payload_mass_properties,
-)
+from armlab.model.parts import DRIVE_DEFAULTS, Frame, Joint, Link, payload_mass_properties
 
 __all__ = ["CONVENTIONS", "DEFAULT_GRAVITY", "Robot"]
 
@@ -50,11 +43,17 @@ DEFAULT_GRAVITY = (0.0, 0.0, -9.81)
 
 
 class Robot:
-    """A serial robot arm. Build one with :func:`armlab.load` (a bundled name or a model file) or
-    :meth:`Robot.from_dh`.
+    """A robot arm: a serial chain or a kinematic tree with a fixed base. Build one with
+    :func:`armlab.load` (a bundled name or a model file) or :meth:`Robot.from_dh`.
 
-    Attributes: ``n`` joints; ``joint_names``, ``joint_types``; ``limits`` (n, 2) in SI; ``dh`` (a tuple
-    of :class:`DHRow`, or None for a general chain); ``links`` (n :class:`Link`); ``tool`` (4, 4) T_n_P;
+    Attributes: ``n`` independent coordinates (the length of ``q``); ``joint_names``,
+    ``joint_types``; ``limits`` (n, 2) in SI; ``dh`` (a tuple of :class:`DHRow`, or None for a general
+    chain); ``joints`` and ``links`` (``nb`` each, one per moving joint, mimic joints included);
+    ``tool`` (4, 4) the tool pose in the link frame of ``tool_link`` (T_n_P for a chain). The tree
+    (:mod:`armlab.model.tree`): ``parents`` (nb,) each joint's parent joint (-1: the base);
+    ``frames`` every frame name in ``fk_all`` order (``base_name``, the link names, ``tool_name``,
+    the ``extra_frames``); ``mimic`` (joint name -> (source, multiplier, offset)); ``coupling``
+    ``(G (nb, n), b (nb,))`` with ``q_full = G q + b``; ``is_tree``.
     ``base`` (4, 4) pose of frame 0 in the world; ``gravity_vector`` (3,) m/s^2 in frame 0; ``poses`` (name ->
     (n,) array); ``gains`` (controller name -> dict of arrays). Drive parameters, (n,) arrays in SI, one
     per :class:`Joint` field: ``viscous``, ``coulomb``, ``coulomb_velocity``, ``stribeck``,
@@ -102,6 +101,13 @@ class Robot:
         materials: Mapping[str, float] | None = None,
         experiments: Mapping[str, Mapping[str, Any]] | None = None,
         path: str | Path | None = None,
+        parents: Sequence[int] | None = None,
+        frames: Sequence[Frame] | None = None,
+        mimic: Mapping[str, Any] | None = None,
+        base_name: str = "base",
+        tool_name: str = "tool",
+        tool_link: str | None = None,
+        link_names: Sequence[str] | None = None,
     ) -> None:
         if convention not in CONVENTIONS:
             raise ModelError(f"convention: expected one of {CONVENTIONS}, got {convention!r}")
@@ -113,8 +119,9 @@ class Robot:
         self.units = units
         self.convention = convention
         self.path = Path(path) if path is not None else None
+        self._set_links(links, len(joints), link_names)
+        self._set_tree(joints, parents, frames, mimic, (base_name, tool_name, tool_link))
         self._set_joints(joints)
-        self._set_links(links)
         self.tool = np.eye(4) if tool is None else _arrays.matrix(tool, (4, 4), "tool").copy()
         self.base = np.eye(4) if base is None else _arrays.matrix(base, (4, 4), "base").copy()
         self.gravity_vector = _arrays.matrix(gravity_vector, (3,), "gravity_vector").copy()
@@ -128,20 +135,49 @@ class Robot:
 
     # ------------------------------------------------------------------ construction
 
+    def _set_tree(
+        self,
+        joints: Sequence[Joint],
+        parents: Sequence[int] | None,
+        frames: Sequence[Frame] | None,
+        mimic: Mapping[str, Any] | None,
+        names: tuple[str, str, str | None],
+    ) -> None:
+        """The tree (parents, frames, mimic couplings, the tool's link), checked by
+        :func:`armlab.model.tree.resolve`."""
+        names_ = [j.name for j in joints]
+        if len(set(names_)) != len(names_):
+            raise ModelError(f"joint names must be distinct, got {tuple(names_)}")
+        link_names = [link.name for link in self.links]
+        self.tree = _tree.resolve(joints, link_names, parents, frames, mimic, names)
+        if self.convention != "general" and (not self.tree.is_chain or self.tree.mimic):
+            raise ModelError(
+                f"{self.name}: a tree (parents) or mimic joints need the 'general' convention, "
+                f"not a {self.convention} DH table"
+            )
+        self.nb = len(joints)
+        self.parents = self.tree.parents
+        self.mimic = dict(self.tree.mimic)
+        self.extra_frames = self.tree.frames
+        self.frames = self.tree.frame_names
+        self.base_name, self.tool_name = names[0], names[1]
+        self.link_names = self.tree.link_names
+        self.tool_link = self.link_names[self.tree.tool_index]
+        self.coupling = (self.tree.G, self.tree.b)
+        self.is_tree = not self.tree.is_chain
+
     def _set_joints(self, joints: Sequence[Joint]) -> None:
-        """The joints and what follows from them: names, types, limits, drives, the DH table."""
+        """The joints (every moving joint, mimics included) and what follows from them, per
+        independent coordinate: names, types, limits, drives; the DH table."""
         self.joints: tuple[Joint, ...] = tuple(joints)
-        self.n = len(self.joints)
-        self.joint_names = tuple(j.name for j in self.joints)
-        if len(set(self.joint_names)) != self.n:
-            raise ModelError(f"joint names must be distinct, got {self.joint_names}")
-        self.joint_types = tuple(j.type for j in self.joints)
-        self.limits = np.array([j.limits for j in self.joints], dtype=float).reshape(self.n, 2)
-        self.velocity_limits = np.array([j.velocity_limit for j in self.joints], dtype=float)
-        self.effort_limits = np.array([j.effort_limit for j in self.joints], dtype=float)
-        drive = {
-            k: np.array([getattr(j, k) for j in self.joints], dtype=float) for k in DRIVE_DEFAULTS
-        }
+        coords = [self.joints[i] for i in self.tree.independent]
+        self.n = len(coords)
+        self.joint_names = tuple(j.name for j in coords)
+        self.joint_types = tuple(j.type for j in coords)
+        self.limits = np.array([j.limits for j in coords], dtype=float).reshape(self.n, 2)
+        self.velocity_limits = np.array([j.velocity_limit for j in coords], dtype=float)
+        self.effort_limits = np.array([j.effort_limit for j in coords], dtype=float)
+        drive = {k: np.array([getattr(j, k) for j in coords], dtype=float) for k in DRIVE_DEFAULTS}
         self.viscous = drive["viscous"]
         self.coulomb = drive["coulomb"]
         self.coulomb_velocity = drive["coulomb_velocity"]
@@ -156,16 +192,20 @@ class Robot:
             arr.flags.writeable = False
         self.dh = None if self.convention == "general" else tuple(j.dh for j in self.joints)
 
-    def _set_links(self, links: Sequence[Link] | None) -> None:
-        """One link per joint; without links, a kinematics-only robot (``has_inertia`` False) whose
-        core gets negligible placeholder masses."""
+    def _set_links(
+        self, links: Sequence[Link] | None, nb: int, names: Sequence[str] | None
+    ) -> None:
+        """One link per moving joint; without links, a kinematics-only robot (``has_inertia``
+        False) whose core gets negligible placeholder masses, its links named ``names`` (default
+        ``link1``, ``link2``, ...)."""
         self.has_inertia = links is not None and len(links) > 0
         if links is None or len(links) == 0:
-            links = [
-                Link(f"link{i + 1}", 1e-9, np.zeros(3), np.eye(3) * 1e-12) for i in range(self.n)
-            ]
-        if len(links) != self.n:
-            raise ModelError(f"expected one link per joint ({self.n}), got {len(links)} links")
+            names = [f"link{i + 1}" for i in range(nb)] if names is None else list(names)
+            if len(names) != nb:
+                raise ModelError(f"link_names: expected {nb} names, got {len(names)}")
+            links = [Link(k, 1e-9, np.zeros(3), np.eye(3) * 1e-12) for k in names]
+        if len(links) != nb:
+            raise ModelError(f"expected one link per joint ({nb}), got {len(links)} links")
         self.links: tuple[Link, ...] = tuple(links)
 
     def _set_named(
@@ -187,22 +227,24 @@ class Robot:
     def _build_core(self):
         from armlab import _core
 
-        n = self.n
+        n, js = self.nb, self.joints
+        tree = _tree.core_options(self.tree, (self.base_name, self.tool_name), self.link_names)
         try:
             return _core.Model(
-                list(self.joint_types),
-                np.array([j.pre for j in self.joints], dtype=float).reshape(n, 4, 4),
-                np.array([j.post for j in self.joints], dtype=float).reshape(n, 4, 4),
-                [float(j.offset) for j in self.joints],
-                np.ascontiguousarray(self.limits),
-                [float(v) for v in self.velocity_limits],
-                [float(v) for v in self.effort_limits],
+                [j.type for j in js],
+                np.array([j.pre for j in js], dtype=float).reshape(n, 4, 4),
+                np.array([j.post for j in js], dtype=float).reshape(n, 4, 4),
+                [float(j.offset) for j in js],
+                np.array([j.limits for j in js], dtype=float).reshape(n, 2),
+                [float(j.velocity_limit) for j in js],
+                [float(j.effort_limit) for j in js],
                 [float(link.mass) for link in self.links],
                 np.array([link.com for link in self.links], dtype=float).reshape(n, 3),
                 np.array([link.inertia for link in self.links], dtype=float).reshape(n, 3, 3),
                 np.ascontiguousarray(self.tool),
                 [float(g) for g in self.gravity_vector],
-                **{k: [float(v) for v in getattr(self, k)] for k in DRIVE_DEFAULTS},
+                **{k: [float(getattr(j, k)) for j in js] for k in DRIVE_DEFAULTS},
+                **tree,
             )
         except ModelError as e:
             where = f"{self.path}: " if self.path else ""
@@ -243,41 +285,9 @@ class Robot:
         >>> arm.fk([0.0, math.pi / 2])[:3, 3].round(12).tolist()
         [1.0, 1.0, 0.0]
         """
-        if convention not in ("modified", "standard"):
-            raise ModelError(f"convention: expected 'modified' or 'standard', got {convention!r}")
-        rows: list[DHRow] = []
-        for i, r in enumerate(dh):
-            jt = joint_types[i] if joint_types is not None else None
-            rows.append(dh_row(r, jt, f"dh[{i}]"))
-        n = len(rows)
-        lim = (
-            np.full((n, 2), [-math.inf, math.inf]) if limits is None else np.asarray(limits, float)
+        joints, links = _convert.dh_joints_links(
+            dh, convention, joint_types, names, limits, masses, coms, inertias
         )
-        if lim.shape != (n, 2):
-            raise ShapeError(f"limits: expected shape ({n}, 2), got {lim.shape}")
-        joints = []
-        for i, r in enumerate(rows):
-            pre, post = r.split(convention)
-            jname = names[i] if names is not None else f"q{i + 1}"
-            joints.append(
-                Joint(jname, r.joint_type, lim[i].copy(), dh=r, offset=r.offset, pre=pre, post=post)
-            )
-        links = None
-        if masses is not None:
-            m = np.asarray(masses, float).reshape(-1)
-            c = np.zeros((n, 3)) if coms is None else np.asarray(coms, float)
-            inertia = np.asarray(inertias, float) if inertias is not None else None
-            if inertia is None:
-                raise ModelError("inertias: required when masses are given (n, 3, 3) kg m^2")
-            if m.shape != (n,) or c.shape != (n, 3) or inertia.shape != (n, 3, 3):
-                raise ShapeError(
-                    f"masses, coms, inertias: expected shapes ({n},), ({n}, 3), ({n}, 3, 3), "
-                    f"got {m.shape}, {c.shape}, {inertia.shape}"
-                )
-            links = []
-            for i in range(n):
-                check_inertial(m[i], c[i], inertia[i], f"link[{i}]")
-                links.append(Link(f"link{i + 1}", float(m[i]), c[i].copy(), inertia[i].copy()))
         return cls(
             name=name,
             convention=convention,
@@ -302,13 +312,14 @@ class Robot:
     def with_payload(self, mass: float, com: Any = (0.0, 0.0, 0.0), inertia: Any = None) -> Robot:
         """The same robot carrying a rigid payload fixed to the tool: ``mass`` (kg, > 0) with its
         centre of mass ``com`` (3,) m in the tool frame P and ``inertia`` (3, 3) kg m^2 about that
-        centre in tool axes (default: a point mass). The payload is merged into the last link by the
+        centre in tool axes (default: a point mass). The payload is merged into the tool's link by the
         parallel-axis theorem, so every dynamics method sees it. Returns a new robot."""
         payload = payload_mass_properties(mass, com, inertia)
         if not self.has_inertia:
             raise ModelError(f"{self.name}: a kinematics-only robot cannot carry a payload")
         r, t = self.tool[:3, :3], self.tool[:3, 3]
-        last = self.links[-1]
+        k = self.tree.tool_index
+        last = self.links[k]
         total = _design.combine(
             [
                 _design.MassProperties(last.mass, last.com, last.inertia),
@@ -320,7 +331,7 @@ class Robot:
         merged = Link(
             last.name, total.mass, np.array(total.com), np.array(total.inertia), last.shapes, True
         )
-        links = [*self.links[:-1], merged]
+        links = [*self.links[:k], merged, *self.links[k + 1 :]]
         return self._replaced(links=links)
 
     def to_convention(self, convention: str) -> Robot:
@@ -341,7 +352,17 @@ class Robot:
         if convention == self.convention:
             return self
         joints, links, tool = _convert.dh_parts(self, convention)
-        return self._replaced(convention=convention, joints=joints, links=links, tool=tool)
+        to_new = _convert._frames(self, convention)[2]
+        names = list(self.link_names)
+        frames = [
+            f
+            if f.parent == self.base_name
+            else Frame(f.name, f.parent, to_new[names.index(f.parent)] @ f.pose)
+            for f in self.extra_frames
+        ]
+        return self._replaced(
+            convention=convention, joints=joints, links=links, tool=tool, frames=frames
+        )
 
     def _replaced(self, **changes: Any) -> Robot:
         """A new robot with the same description but for ``changes`` (keywords of :class:`Robot`)."""
@@ -353,34 +374,48 @@ class Robot:
             )
         }  # fmt: skip
         kw["links"] = self.links if self.has_inertia else None
+        kw["link_names"] = None if self.has_inertia else [link.name for link in self.links]
+        kw.update(
+            parents=None if not self.is_tree else self.parents,
+            frames=self.extra_frames,
+            mimic=self.mimic,
+            base_name=self.base_name,
+            tool_name=self.tool_name,
+            tool_link=self.tool_link,
+        )
         kw.update(changes)
         return Robot(**kw)
+
+    def locked(self, values: Mapping[str, float]) -> Robot:
+        """The robot with the joints of ``values`` (joint name -> value in m or rad, within its
+        limits) fixed there and merged into their parent bodies (parallel-axis theorem); each
+        locked joint's mimics are locked too, at ``multiplier * value + offset``. The locked links'
+        frames stay as named frames; named poses and gains keep the other coordinates. Returns a
+        new robot (convention "general") with ``n - len(values)`` coordinates.
+
+        >>> import armlab
+        >>> arm = armlab.load("prrr").locked({"d1": 0.2})
+        >>> arm.n, arm.frames[-1]
+        (3, 'sleeve')
+        """
+        return _tree.locked(self, values)
+
+    def subtree(self, tip: str) -> Robot:
+        """The chain from the base to the frame ``tip`` (a name of :attr:`frames`), with every frame
+        fixed to its bodies; other branches are dropped and the tool is ``tip``. Returns a new
+        robot whose coordinates are the joints on that chain."""
+        return _tree.subtree(self, tip)
 
     def step_experiment(self, name: str = "step") -> dict[str, Any]:
         """The model's named step experiment (``[experiment.NAME]`` in its file), resolved: ``q0`` (n,)
         the start, ``goal`` (n,) = q0 + step, ``t_step`` (s), ``duration`` (s), ``dt`` (s)."""
-        if name not in self.experiments:
-            hint = did_you_mean(name, self.experiments)
-            raise ModelError(
-                f"{self.name}: no experiment named {name!r}{hint}; experiments: {sorted(self.experiments)}"
-            )
-        e = self.experiments[name]
-        q0 = (
-            self.pose(e["start"])
-            if isinstance(e["start"], str)
-            else np.array(e["start"], dtype=float)
-        )
-        return dict(
-            q0=q0,
-            goal=q0 + np.asarray(e["step"], dtype=float),
-            t_step=e["t_step"],
-            duration=e["duration"],
-            dt=e["dt"],
-        )
+        return _configs.step_experiment(self, name)
 
     def __repr__(self) -> str:
         kinds = "".join("P" if t == "prismatic" else "R" for t in self.joint_types)
-        return f"<Robot {self.name!r}: {self.n} joints ({kinds}), {self.convention} DH>"
+        kind = "a tree" if self.is_tree else f"{self.convention} DH"
+        more = f", {self.nb - self.n} mimic" if self.nb > self.n else ""
+        return f"<Robot {self.name!r}: {self.n} joints ({kinds}){more}, {kind}>"
 
     # ------------------------------------------------------------------ kinematics
 
@@ -392,8 +427,9 @@ class Robot:
     jacobian_dot_qd = CompiledMethod()
 
     def link_poses(self, q: Any) -> np.ndarray:
-        """Poses ``T_0_i`` of the link frames i = 1..n: (n, 4, 4), or (N, n, 4, 4) for a batch."""
-        return self.fk_all(q)[..., 1:-1, :, :]
+        """Poses ``T_0_i`` of the link frames i = 1..nb (every moving joint's link, mimics
+        included): (nb, 4, 4), or (N, nb, 4, 4) for a batch (``fk_all(q)[..., 1:nb + 1]``)."""
+        return self.fk_all(q)[..., 1 : self.nb + 1, :, :]
 
     def world_pose(self, q: Any) -> np.ndarray:
         """Tool pose in the world frame, ``base @ T_0_P``: (4, 4) or (N, 4, 4)."""
@@ -411,27 +447,7 @@ class Robot:
     def check_limits(self, q: Any, *, tol: float = 0.0) -> list[str]:
         """The joints of ``q`` (n,) outside their limits, as messages naming the joint, the value and by
         how much; an empty list when all are within. Batches (N, n) report the row too."""
-        q = _arrays.joint_array(q, self.n)
-        _arrays.check_finite(q, "q")
-        tol = _arrays.real(tol, "tol", low=0.0, unit="m or rad")
-        rows = q.reshape(-1, self.n)
-        out = []
-        for r, row in enumerate(rows):
-            for i, v in enumerate(row):
-                lo, hi = self.limits[i]
-                unit = "m" if self.joint_types[i] == "prismatic" else "rad"
-                where = f"row {r}: " if q.ndim == 2 else ""
-                if v < lo - tol:
-                    out.append(
-                        f"{where}joint {i + 1} ({self.joint_names[i]}) = {v:.6g} {unit} is below its "
-                        f"lower limit {lo:.6g} by {lo - v:.3g} {unit}"
-                    )
-                elif v > hi + tol:
-                    out.append(
-                        f"{where}joint {i + 1} ({self.joint_names[i]}) = {v:.6g} {unit} is above its "
-                        f"upper limit {hi:.6g} by {v - hi:.3g} {unit}"
-                    )
-        return out
+        return _configs.limit_problems(self, q, tol)
 
     def require_within_limits(self, q: Any, *, tol: float = 0.0) -> None:
         """Raises :class:`LimitError` listing every joint of ``q`` outside its limits."""
@@ -451,17 +467,7 @@ class Robot:
     ) -> np.ndarray:
         """Uniform random joint values within the limits (infinite limits sample +-pi rad or +-1 m):
         (n,) or (count, n). ``seed``: an integer >= 0, a numpy Generator (drawn from) or None."""
-        if not isinstance(seed, (type(None), np.random.Generator, np.random.SeedSequence)):
-            seed = _arrays.count(seed, "seed")
-        rng = np.random.default_rng(seed)
-        lo, hi = self.limits[:, 0].copy(), self.limits[:, 1].copy()
-        span = np.where(np.array(self.joint_types) == "prismatic", 1.0, math.pi)
-        lo = np.where(np.isfinite(lo), lo, -span)
-        hi = np.where(np.isfinite(hi), hi, span)
-        shape = (self.n,) if count is None else (_arrays.count(count, "count"), self.n)
-        # uniform on [lo, hi] as lo + (hi - lo) u overflows for limits near +-1e308: halves first
-        u = rng.random(shape)
-        return 2.0 * (0.5 * lo + u * (0.5 * hi - 0.5 * lo))
+        return _configs.random_q(self, count, seed)
 
     def pose(self, name: str) -> np.ndarray:
         """A named configuration (n,) in SI, e.g. ``robot.pose("home")``; :class:`ModelError` naming

@@ -1,0 +1,82 @@
+"""Joint configurations of a robot: which values of ``q`` lie outside the limits, random values
+within them, and the named step experiments (the bodies of :meth:`Robot.check_limits
+<armlab.model.robot.Robot.check_limits>`, :meth:`Robot.random_q
+<armlab.model.robot.Robot.random_q>` and :meth:`Robot.step_experiment
+<armlab.model.robot.Robot.step_experiment>`)."""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from armlab import _arrays
+from armlab.errors import ModelError, did_you_mean
+
+if TYPE_CHECKING:
+    from armlab.model.robot import Robot
+
+__all__ = ["limit_problems", "random_q", "step_experiment"]
+
+
+def limit_problems(robot: Robot, q: Any, tol: Any) -> list[str]:
+    """The coordinates of ``q`` (n,) or (N, n) outside ``robot.limits`` (n, 2) by more than ``tol``
+    (m or rad), one message each naming the joint, the value and by how much."""
+    q = _arrays.joint_array(q, robot.n)
+    _arrays.check_finite(q, "q")
+    tol = _arrays.real(tol, "tol", low=0.0, unit="m or rad")
+    rows = q.reshape(-1, robot.n)
+    out = []
+    for r, row in enumerate(rows):
+        for i, v in enumerate(row):
+            lo, hi = robot.limits[i]
+            unit = "m" if robot.joint_types[i] == "prismatic" else "rad"
+            where = f"row {r}: " if q.ndim == 2 else ""
+            if v < lo - tol:
+                out.append(
+                    f"{where}joint {i + 1} ({robot.joint_names[i]}) = {v:.6g} {unit} is below its "
+                    f"lower limit {lo:.6g} by {lo - v:.3g} {unit}"
+                )
+            elif v > hi + tol:
+                out.append(
+                    f"{where}joint {i + 1} ({robot.joint_names[i]}) = {v:.6g} {unit} is above its "
+                    f"upper limit {hi:.6g} by {v - hi:.3g} {unit}"
+                )
+    return out
+
+
+def random_q(robot: Robot, count: Any, seed: Any) -> np.ndarray:
+    """Uniform random coordinates within ``robot.limits``: (n,) for ``count`` None, else (count, n)."""
+    if not isinstance(seed, (type(None), np.random.Generator, np.random.SeedSequence)):
+        seed = _arrays.count(seed, "seed")
+    rng = np.random.default_rng(seed)
+    lo, hi = robot.limits[:, 0].copy(), robot.limits[:, 1].copy()
+    span = np.where(np.array(robot.joint_types) == "prismatic", 1.0, math.pi)
+    lo = np.where(np.isfinite(lo), lo, -span)
+    hi = np.where(np.isfinite(hi), hi, span)
+    shape = (robot.n,) if count is None else (_arrays.count(count, "count"), robot.n)
+    # uniform on [lo, hi] as lo + (hi - lo) u overflows for limits near +-1e308: halves first
+    u = rng.random(shape)
+    return 2.0 * (0.5 * lo + u * (0.5 * hi - 0.5 * lo))
+
+
+def step_experiment(robot: Robot, name: str) -> dict[str, Any]:
+    """The named step experiment of ``robot``, resolved: ``q0`` (n,), ``goal`` (n,), ``t_step``,
+    ``duration``, ``dt`` (s)."""
+    if name not in robot.experiments:
+        hint = did_you_mean(name, robot.experiments)
+        raise ModelError(
+            f"{robot.name}: no experiment named {name!r}{hint}; experiments: {sorted(robot.experiments)}"
+        )
+    e = robot.experiments[name]
+    q0 = (
+        robot.pose(e["start"]) if isinstance(e["start"], str) else np.array(e["start"], dtype=float)
+    )
+    return dict(
+        q0=q0,
+        goal=q0 + np.asarray(e["step"], dtype=float),
+        t_step=e["t_step"],
+        duration=e["duration"],
+        dt=e["dt"],
+    )

@@ -1,0 +1,438 @@
+"""Kinematic trees in the Python model: named frames, mimic couplings, fixed joints merged, locked
+joints and subtrees (armlab.model.tree), the TOML round trip, and URDF trees against Pinocchio."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import armlab
+from armlab.io import toml
+from armlab.model import design
+from armlab.model.parts import Frame, Link, general_joint, joint_motion, pose_matrix
+from armlab.model.robot import Robot
+from armlab.model.tree import Element, merge_fixed, merged_links
+
+RNG = np.random.default_rng(7)
+
+
+def _link(name: str, mass: float, rng: np.random.Generator) -> Link:
+    """A link with a random CoM and a random physical inertia."""
+    r = np.linalg.qr(rng.normal(size=(3, 3)))[0]
+    p = rng.uniform(0.5, 1.0, 3)
+    p[2] = min(p[2], p[0] + p[1])  # triangle inequality
+    return Link(name, mass, rng.uniform(-0.1, 0.1, 3), r @ np.diag(p * 0.01) @ r.T)
+
+
+def y_tree() -> Robot:
+    """Three revolute joints: j1 on the base, j2 and j3 both on link a (a branching tree)."""
+    rng = np.random.default_rng(1)
+    joints = [
+        general_joint("j1", "revolute", (-3, 3), (0, 0, 0.3), (0, 0, 0.2), (0, 0, 1)),
+        general_joint("j2", "revolute", (-3, 3), (0.2, 0.1, 0.1), (0.3, 0, 0), (0, 1, 0)),
+        general_joint("j3", "prismatic", (-0.5, 0.5), (-0.2, 0, 0.1), (0, 0.4, 0), (1, 0, -1)),
+    ]
+    links = [_link(k, m, rng) for k, m in (("a", 2.0), ("b", 1.0), ("c", 0.5))]
+    frames = [Frame("sensor", "a", pose_matrix((0, 0, 0.05), (0.1, 0.2, 0.3)))]
+    return Robot(
+        name="y", convention="general", joints=joints, links=links, parents=[-1, 0, 0],
+        frames=frames, tool=pose_matrix((0.1, 0, 0), (0, 0, 0.5)), tool_link="b",
+        poses={"zero": [0, 0, 0]},
+    )  # fmt: skip
+
+
+def gripper_arm(mimic: bool = True) -> Robot:
+    """A 7-joint arm with a hand frame and two prismatic fingers on link 7; finger2 mimics finger1
+    (``mimic``) or is independent."""
+    rng = np.random.default_rng(2)
+    joints = []
+    for i in range(7):
+        axis = (0, 0, 1) if i % 2 == 0 else (0, 1, 0)
+        xyz = (0.0, 0.0, 0.3) if i else (0.0, 0.0, 0.1)
+        joints.append(general_joint(f"j{i + 1}", "revolute", (-2.8, 2.8), xyz, (0, 0, 0), axis))
+    hand = pose_matrix((0, 0, 0.1), (0, 0, -math.pi / 4))
+    for k, sign in (("finger1", 1.0), ("finger2", -1.0)):
+        joints.append(
+            general_joint(k, "prismatic", (0.0, 0.04), (0, 0, 0.16), (0, 0, -math.pi / 4),
+                          (0, sign, 0))
+        )  # fmt: skip
+    links = [_link(f"link{i + 1}", 1.0 + 0.1 * i, rng) for i in range(7)]
+    links += [_link("left", 0.015, rng), _link("right", 0.015, rng)]
+    return Robot(
+        name="gripper", convention="general", joints=joints, links=links,
+        parents=[-1, 0, 1, 2, 3, 4, 5, 6, 6], frames=[Frame("hand", "link7", hand)],
+        mimic={"finger2": ("finger1", 1.0, 0.0)} if mimic else None,
+        tool=pose_matrix((0, 0, 0.2)), tool_link="link7",
+    )  # fmt: skip
+
+
+def ur_elements() -> tuple[list[Element], np.ndarray]:
+    """A UR-like chain of six revolute joints with fixed frames: ``base`` on the base, ``flange``
+    and ``tool0`` after the last joint (tool0 carries a mass), as a tree description."""
+    rng = np.random.default_rng(3)
+    places = [
+        ((0, 0, 0.089), (0, 0, 0), (0, 0, 1)),
+        ((0, 0.136, 0), (0, math.pi / 2, 0), (0, 1, 0)),
+        ((0, -0.12, 0.425), (0, 0, 0), (0, 1, 0)),
+        ((0, 0, 0.392), (0, math.pi / 2, 0), (0, 1, 0)),
+        ((0, 0.093, 0), (0, 0, 0), (0, 0, 1)),
+        ((0, 0, 0.095), (0, 0, 0), (0, 1, 0)),
+    ]
+    el = [Element("base_fixed", "base_link", "base", None, pose_matrix((0, 0, 0), (0, 0, math.pi)))]
+    parent = "base_link"
+    for i, (xyz, rpy, axis) in enumerate(places):
+        j = general_joint(f"q{i + 1}", "revolute", (-6, 6), xyz, rpy, axis)
+        link = _link(f"l{i + 1}", 3.0 - 0.4 * i, rng)
+        props = design.MassProperties(link.mass, link.com, link.inertia)
+        el.append(Element(j.name, parent, link.name, j, None, props))
+        parent = link.name
+    flange = pose_matrix((0, 0.082, 0), (0, 0, math.pi / 2))
+    tool0 = pose_matrix((0, 0, 0.05), (-math.pi / 2, 0, 0))
+    payload = design.MassProperties(0.3, np.array([0, 0, 0.02]), np.diag([1e-3, 1e-3, 5e-4]))
+    el.append(Element("flange_fixed", "l6", "flange", None, flange))
+    el.append(Element("tool_fixed", "flange", "tool0", None, tool0, payload))
+    return el, flange @ tool0
+
+
+def ur_like() -> Robot:
+    """The UR-like chain with its fixed joints merged."""
+    el, tool = ur_elements()
+    m = merge_fixed("base_link", el)
+    return Robot(
+        name="ur", convention="general", joints=m.joints, links=merged_links(m),
+        parents=m.parents, frames=m.frames, base_name="base_link", tool=tool,
+    )  # fmt: skip
+
+
+ROBOTS = {"y": y_tree, "gripper": gripper_arm, "ur": ur_like}
+
+
+# ----------------------------------------------------------------------------------------------------
+# forward kinematics by hand
+
+
+def hand_frames(robot: Robot, q: np.ndarray) -> dict[str, np.ndarray]:
+    """Every frame's pose, composed here from the joints' placements: ``T_0_i = T_0_parent @ pre_i
+    @ Motion(q_i + offset_i) @ post_i`` with ``q_full = G q + b``."""
+    G, b = robot.coupling
+    qf = G @ q + b
+    links: list[np.ndarray] = []
+    for i, j in enumerate(robot.joints):
+        parent = np.eye(4) if robot.parents[i] < 0 else links[robot.parents[i]]
+        links.append(parent @ j.pre @ joint_motion(j.type, qf[i] + j.offset) @ j.post)
+    out = {robot.base_name: np.eye(4)}
+    out.update(zip(robot.link_names, links))
+    out[robot.tool_name] = out[robot.tool_link] @ robot.tool
+    for f in robot.extra_frames:
+        out[f.name] = out[f.parent] @ f.pose
+    return out
+
+
+@pytest.mark.parametrize("name", ROBOTS)
+def test_fk_of_every_frame_is_the_composition_of_the_placements(name):
+    robot = ROBOTS[name]()
+    assert robot.frames == (
+        robot.base_name, *robot.link_names, robot.tool_name, *(f.name for f in robot.extra_frames)
+    )  # fmt: skip
+    for q in robot.random_q(5, seed=4):
+        want = hand_frames(robot, q)
+        got = robot.fk_all(q)
+        for k, frame in enumerate(robot.frames):
+            np.testing.assert_allclose(got[k], want[frame], rtol=0, atol=1e-12, err_msg=frame)
+            np.testing.assert_allclose(robot.fk(q, frame), want[frame], rtol=0, atol=1e-12)
+        np.testing.assert_allclose(robot.fk(q), want[robot.tool_name], rtol=0, atol=1e-12)
+        np.testing.assert_allclose(robot.link_poses(q), got[1 : robot.nb + 1], atol=0)
+
+
+def _fd_jacobian(robot: Robot, q: np.ndarray, frame: str, h: float = 1e-6) -> np.ndarray:
+    """Central differences of fk: linear rows d p / d q, angular rows from (dR/dq) R^T."""
+    J = np.zeros((6, robot.n))
+    R = robot.fk(q, frame)[:3, :3]
+    for k in range(robot.n):
+        dq = np.zeros(robot.n)
+        dq[k] = h
+        tp, tm = robot.fk(q + dq, frame), robot.fk(q - dq, frame)
+        J[:3, k] = (tp[:3, 3] - tm[:3, 3]) / (2 * h)
+        w = (tp[:3, :3] - tm[:3, :3]) / (2 * h) @ R.T
+        J[3:, k] = (w[2, 1], w[0, 2], w[1, 0])
+    return J
+
+
+@pytest.mark.parametrize("name", ROBOTS)
+def test_jacobian_of_every_frame_matches_finite_differences(name):
+    robot = ROBOTS[name]()
+    for q in robot.random_q(3, seed=5):
+        for frame in robot.frames:
+            J = robot.jacobian(q, frame)
+            np.testing.assert_allclose(J, _fd_jacobian(robot, q, frame), rtol=0, atol=1e-7)
+            T = robot.fk(q, frame)
+            R6 = np.kron(np.eye(2), T[:3, :3])
+            np.testing.assert_allclose(
+                robot.jacobian(q, frame, axes="local"), R6.T @ J, rtol=0, atol=1e-12
+            )
+
+
+def test_mimic_fk_equals_the_full_model_at_g_q_plus_b():
+    arm, free = gripper_arm(), gripper_arm(mimic=False)
+    assert (arm.n, arm.nb, free.n) == (8, 9, 9)
+    assert arm.joint_names == free.joint_names[:8]
+    G, b = arm.coupling
+    core_G, core_b = arm._core.coupling
+    np.testing.assert_array_equal(G, core_G)
+    np.testing.assert_array_equal(b, core_b)
+    for q in arm.random_q(5, seed=6):
+        np.testing.assert_allclose(arm.fk_all(q), free.fk_all(G @ q + b), rtol=0, atol=1e-14)
+        np.testing.assert_allclose(
+            arm.jacobian(q, "right"), free.jacobian(G @ q + b, "right") @ G, rtol=0, atol=1e-14
+        )
+    assert arm.limits.shape == (8, 2) and arm.velocity_limits.shape == (8,)
+
+
+def test_chain_robots_are_unchanged():
+    robot = armlab.load("prrr")
+    assert (robot.n, robot.nb, robot.is_tree, robot.mimic, robot.extra_frames) == (
+        4,
+        4,
+        False,
+        {},
+        (),
+    )
+    assert robot.parents == (-1, 0, 1, 2)
+    assert robot.frames == ("base", "sleeve", "arm", "forearm", "end_effector", "tool")
+    assert robot._core.is_chain
+    np.testing.assert_array_equal(robot.coupling[0], np.eye(4))
+
+
+# ----------------------------------------------------------------------------------------------------
+# merging, locking, subtrees
+
+
+def test_fixed_joints_merge_by_the_parallel_axis_theorem():
+    el, _ = ur_elements()
+    robot = ur_like()
+    assert robot.nb == 6 and robot.base_name == "base_link"
+    assert [f.name for f in robot.extra_frames] == ["base", "flange", "tool0"]
+    assert [f.parent for f in robot.extra_frames] == ["base_link", "l6", "l6"]
+    # link 6 and the payload on tool0, in link 6's frame, summed by hand
+    l6, pay = el[6].mass, el[8].mass
+    x = el[7].origin @ el[8].origin
+    m = l6.mass + pay.mass
+    c_pay = x[:3, :3] @ pay.com + x[:3, 3]
+    com = (l6.mass * l6.com + pay.mass * c_pay) / m
+
+    def shifted(mass, inertia, c):
+        d = c - com
+        return inertia + mass * (d @ d * np.eye(3) - np.outer(d, d))
+
+    inertia = shifted(l6.mass, l6.inertia, l6.com) + shifted(
+        pay.mass, x[:3, :3] @ pay.inertia @ x[:3, :3].T, c_pay
+    )
+    last = robot.links[5]
+    assert abs(last.mass - m) <= 1e-12
+    np.testing.assert_allclose(last.com, com, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(last.inertia, inertia, rtol=0, atol=1e-12)
+    for q in robot.random_q(3, seed=8):
+        np.testing.assert_allclose(robot.fk(q, "tool0"), robot.fk(q), rtol=0, atol=1e-12)
+
+
+def test_locked_equals_the_model_written_with_the_joint_fixed():
+    arm = gripper_arm()
+    held = arm.locked({"finger1": 0.03})
+    assert (held.n, held.nb, held.mimic) == (7, 7, {})
+    assert held.frames[-3:] == ("hand", "left", "right")
+    # by hand: link 7 carries both fingers at 0.03 m (finger2 follows finger1)
+    seven = arm.links[6]
+    parts = [design.MassProperties(seven.mass, seven.com, seven.inertia)]
+    frames = [arm.extra_frames[0]]
+    for i, name in ((7, "left"), (8, "right")):
+        j, link = arm.joints[i], arm.links[i]
+        x = j.pre @ joint_motion(j.type, 0.03) @ j.post
+        r = x[:3, :3]
+        parts.append(
+            design.MassProperties(link.mass, r @ link.com + x[:3, 3], r @ link.inertia @ r.T)
+        )
+        frames.append(Frame(name, "link7", x))
+    total = design.combine(parts)
+    links = [*arm.links[:6], Link("link7", total.mass, total.com, total.inertia)]
+    want = Robot(
+        name="gripper", convention="general", joints=arm.joints[:7], links=links,
+        frames=frames, tool=arm.tool,
+    )  # fmt: skip
+    assert held.equals(want, tol=1e-12)
+    for q in held.random_q(4, seed=9):
+        qa = np.r_[q, 0.03]
+        for frame in held.frames:
+            np.testing.assert_allclose(held.fk(q, frame), arm.fk(qa, frame), rtol=0, atol=1e-12)
+
+
+def test_locked_mid_tree_reparents_the_children():
+    robot = y_tree()
+    held = robot.locked({"j1": 0.7})
+    assert held.n == 2 and held.parents == (-1, -1)
+    assert set(held.frames) == set(robot.frames)
+    for q in held.random_q(4, seed=10):
+        qa = np.r_[0.7, q]
+        for frame in robot.frames:
+            np.testing.assert_allclose(held.fk(q, frame), robot.fk(qa, frame), rtol=0, atol=1e-12)
+    # link a's mass is on the base now: gone from the dynamics
+    assert held.links[0].name == "b" and abs(held.links[0].mass - 1.0) < 1e-15
+    assert "zero" in held.poses and held.poses["zero"].shape == (2,)
+
+
+def test_locked_dh_robot_keeps_its_kinematics():
+    for name in ("prrr", "puma560"):
+        robot = armlab.load(name)
+        k = robot.joint_names[1]
+        v = float(np.clip(0.3, *robot.limits[1]))
+        held = robot.locked({k: v})
+        for q in held.random_q(3, seed=11):
+            qa = np.r_[q[:1], v, q[1:]]
+            for frame in robot.frames:
+                np.testing.assert_allclose(
+                    held.fk(q, frame), robot.fk(qa, frame), rtol=0, atol=1e-12
+                )
+        assert held.equals(toml.loads(toml.dumps(held)))
+
+
+def test_subtree_keeps_the_chain_to_the_tip_and_its_frames():
+    arm = gripper_arm()
+    left = arm.subtree("left")
+    assert left.nb == 8 and left.n == 8 and left.mimic == {}
+    assert "right" not in left.frames and "hand" in left.frames
+    assert left.tool_link == "left"
+    for q in left.random_q(3, seed=12):
+        np.testing.assert_allclose(left.fk(q), arm.fk(q, "left"), rtol=0, atol=1e-12)
+        np.testing.assert_allclose(left.fk(q, "hand"), arm.fk(q, "hand"), rtol=0, atol=1e-12)
+    # the right finger alone: it was a mimic of the dropped left one, so it is free now
+    right = arm.subtree("right")
+    assert right.n == 8 and right.joint_names[-1] == "finger2"
+    hand = arm.subtree("hand")
+    assert hand.n == 7 and hand.tool_link == "link7"
+    np.testing.assert_allclose(hand.fk(np.zeros(7)), arm.fk(np.zeros(8), "hand"), atol=1e-12)
+    q = right.random_q(seed=13)
+    np.testing.assert_allclose(right.fk(q), arm.fk(np.r_[q[:7], q[7]], "right"), atol=1e-12)
+    y = y_tree().subtree("sensor")
+    assert y.n == 1 and y.frames == ("base", "a", "tool", "sensor")
+
+
+# ----------------------------------------------------------------------------------------------------
+# files
+
+
+@pytest.mark.parametrize("name", ROBOTS)
+def test_toml_round_trip_is_exact(name, tmp_path):
+    robot = ROBOTS[name]()
+    again = armlab.load(armlab.save(robot, tmp_path / f"{name}.toml"))
+    assert robot.equals(again)
+    assert again.parents == robot.parents and again.mimic == robot.mimic
+    assert again.frames == robot.frames and again.tool_link == robot.tool_link
+    q = robot.random_q(seed=1)
+    np.testing.assert_array_equal(again.fk_all(q), robot.fk_all(q))
+
+
+def test_toml_tree_keys():
+    text = """
+name = "t"
+convention = "general"
+[base]
+name = "root"
+[tool]
+link = "b"
+xyz = [0.1, 0, 0]
+[[joint]]
+name = "ja"
+type = "revolute"
+[[joint]]
+name = "jb"
+type = "revolute"
+parent = "root"
+xyz = [0, 0.2, 0]
+mimic = { joint = "ja", multiplier = -2.0, offset = 0.1 }
+[[frame]]
+name = "cam"
+parent = "a"
+xyz = [0, 0, 0.3]
+[[link]]
+name = "a"
+mass = 1.0
+com = [0, 0, 0]
+inertia = [0.01, 0.01, 0.01, 0, 0, 0]
+[[link]]
+name = "b"
+mass = 1.0
+com = [0, 0, 0]
+inertia = [0.01, 0.01, 0.01, 0, 0, 0]
+"""
+    robot = toml.loads(text)
+    assert robot.parents == (-1, -1) and robot.n == 1 and robot.joint_names == ("ja",)
+    assert robot.mimic == {"jb": ("ja", -2.0, 0.1)}
+    assert robot.frames == ("root", "a", "b", "tool", "cam")
+    np.testing.assert_allclose(robot.fk([0.0], "cam")[:3, 3], [0, 0, 0.3])
+    bad = text.replace('parent = "root"', 'parent = "nowhere"')
+    with pytest.raises(armlab.ModelError, match=r"joint\[1\].parent: no link named 'nowhere'"):
+        toml.loads(bad)
+
+
+# ----------------------------------------------------------------------------------------------------
+# bad input
+
+
+def _chain_joints(n: int = 3):
+    return [
+        general_joint(f"j{i}", "revolute", (-1, 1), (0, 0, 0.1), (0, 0, 0), (0, 0, 1))
+        for i in range(n)
+    ]
+
+
+@pytest.mark.parametrize(
+    "kw, message",
+    [
+        ({"parents": [1, 2, 0]}, r"cycle \('j0' -> 'j1' -> 'j2' -> 'j0'\)"),
+        ({"parents": [-1, 2, 0]}, "joint 'j1' comes before its parent 'j2'"),
+        ({"parents": [-1, 0, 7]}, "joint 'j2' hangs from joint 7, which does not exist"),
+        ({"parents": [-1, 0]}, r"one parent index per joint \(3\)"),
+        (
+            {"mimic": {"j1": ("nope", 1.0, 0.0)}},
+            "mimic joint 'j1': its source joint 'nope' does not exist",
+        ),
+        ({"mimic": {"jx": ("j0", 1.0, 0.0)}}, "mimic: no joint named 'jx'"),
+        ({"mimic": {"j1": ("j2",), "j2": ("j1",)}}, r"loop \('j1' -> 'j2' -> 'j1'\)"),
+        ({"frames": [Frame("cam", "nowhere")]}, "frame 'cam': its parent 'nowhere' is not a link"),
+        ({"frames": [Frame("link2", "link1")]}, "two frames are named 'link2'"),
+        ({"tool_link": "linkk"}, "tool_link: no link named 'linkk'"),
+    ],
+)
+def test_bad_trees_name_the_element(kw, message):
+    with pytest.raises(armlab.ModelError, match=message):
+        Robot(name="bad", convention="general", joints=_chain_joints(), **kw)
+
+
+def test_unsupported_joint_kinds_and_bad_locks():
+    j = _chain_joints()
+    j[1] = general_joint("free1", "revolute", (-1, 1), (0, 0, 0), (0, 0, 0), (0, 0, 1))
+    import dataclasses
+
+    j[1] = dataclasses.replace(j[1], type="floating")
+    with pytest.raises(
+        armlab.ModelError,
+        match="fixed-base arms of revolute and prismatic joints; joint 'free1' is floating",
+    ):
+        Robot(name="bad", convention="general", joints=j)
+    arm = gripper_arm()
+    with pytest.raises(
+        armlab.ModelError, match=r"no joint named 'fingr1' \(did you mean 'finger1'\?\)"
+    ):
+        arm.locked({"fingr1": 0.0})
+    with pytest.raises(
+        armlab.ModelError, match=r"finger1 = 0.05 m is outside its limits \[0.0, 0.04\]"
+    ):
+        arm.locked({"finger1": 0.05})
+    with pytest.raises(armlab.ModelError, match="'finger2' is a mimic of 'finger1'"):
+        arm.locked({"finger2": 0.01})
+    with pytest.raises(armlab.ModelError, match="no frame named 'hnd'"):
+        arm.subtree("hnd")
+    with pytest.raises(armlab.ModelError, match="a tree .* need the 'general' convention"):
+        prrr = armlab.load("prrr")
+        Robot(name="x", convention="modified", joints=prrr.joints, parents=[-1, 0, 0, 1])
