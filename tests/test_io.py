@@ -62,6 +62,10 @@ def assert_rel(a, b, rtol, what="", floor=1e-300):
 def pin_oracle(robot, urdf=None, **kw):
     from oracles.pin_oracle import PinOracle
 
+    if urdf is None:  # armlab's export: the root and the tool are links of those names
+        kw.setdefault("base_frame", robot.base_name)
+        kw.setdefault("tool_frame", robot.tool_name)
+
     return PinOracle(robot, urdf, **kw)
 
 
@@ -114,7 +118,8 @@ CHAINS = settings(max_examples=100, deadline=None, suppress_health_check=[Health
 def check_kinematics(robot, oracle, qs, what):
     for q in qs:
         assert_close(oracle.fk(q), robot.fk(q), what=f"{what} fk")
-        assert_close(oracle.fk_all(q), robot.fk_all(q), what=f"{what} fk_all")
+        chain = robot.fk_all(q)[: robot.nb + 2]  # base, links, tool (the extra frames follow)
+        assert_close(oracle.fk_all(q), chain, what=f"{what} fk_all")
         assert_close(oracle.jacobian(q, "base"), robot.jacobian(q), what=f"{what} J base")
         assert_close(
             oracle.jacobian(q, "tool"), robot.jacobian(q, axes="local"), what=f"{what} J tool"
@@ -794,13 +799,13 @@ ERRORS = [
     ),
     (
         _urdf(TWO + _joint("j1", "a", "b", "floating")),
-        armlab.ParseError,
-        "<string>: joint[@name='j1']/@type: floating joints are not supported: armlab reads serial chains of revolute, continuous, prismatic and fixed joints",
+        armlab.ModelError,
+        "<string>: joint[@name='j1']/@type: armlab models fixed-base arms of revolute and prismatic joints; joint 'j1' is floating",
     ),
     (
         _urdf(TWO + _joint("j1", "a", "b", "planar")),
-        armlab.ParseError,
-        "<string>: joint[@name='j1']/@type: planar joints are not supported",
+        armlab.ModelError,
+        "<string>: joint[@name='j1']/@type: armlab models fixed-base arms of revolute and prismatic joints; joint 'j1' is planar",
     ),
     (
         _urdf(TWO + _joint("j1", "a", "b", "hinge")),
@@ -816,21 +821,16 @@ ERRORS = [
                 "j2",
                 "b",
                 "c",
-                inner='<mimic joint="j1"/><limit lower="-1" upper="1" effort="1" velocity="1"/>',
+                inner='<mimic joint="j9"/><limit lower="-1" upper="1" effort="1" velocity="1"/>',
             )
         ),
-        armlab.ParseError,
-        "<string>: joint[@name='j2']/mimic: mimic joints are not supported: every armlab joint has its own variable",
-    ),
-    (
-        _urdf(TWO + _link("c") + _joint("j1", "a", "b") + _joint("j2", "a", "c")),
-        armlab.ParseError,
-        "<string>: link[@name='a']: link 'a' has 2 child joints ('j1', 'j2'): a branching tree is not a serial chain",
+        armlab.ModelError,
+        "<string>: joint[@name='j2']/mimic: no moving joint named 'j9' for joint 'j2' to mimic",
     ),
     (
         _urdf(TWO + _link("c") + _link("d") + _joint("j1", "a", "b") + _joint("j2", "c", "d")),
         armlab.ParseError,
-        "<string>: robot: 2 root links ('a', 'c'): expected one chain",
+        "<string>: robot: 2 root links ('a', 'c'): expected one tree",
     ),
     (
         _urdf(
@@ -1048,7 +1048,7 @@ def test_urdf_import_errors_name_the_file(tmp_path):
     path = tmp_path / "broken.urdf"
     path.write_text(_urdf(TWO + _joint("j1", "a", "b", "floating")))
     with pytest.raises(
-        armlab.ParseError, match=re.escape(f"{path}: joint[@name='j1']/@type: floating")
+        armlab.ModelError, match=re.escape(f"{path}: joint[@name='j1']/@type: armlab models")
     ):
         armlab.load(path)
     with pytest.raises(

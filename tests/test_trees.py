@@ -3,7 +3,10 @@ joints and subtrees (armlab.model.tree), the TOML round trip, and URDF trees aga
 
 from __future__ import annotations
 
+import importlib.metadata
 import math
+import xml.etree.ElementTree as ET
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -436,3 +439,134 @@ def test_unsupported_joint_kinds_and_bad_locks():
     with pytest.raises(armlab.ModelError, match="a tree .* need the 'general' convention"):
         prrr = armlab.load("prrr")
         Robot(name="x", convention="modified", joints=prrr.joints, parents=[-1, 0, 0, 1])
+
+
+# ----------------------------------------------------------------------------------------------------
+# URDF trees
+
+
+def _erd(relative: str) -> Path:
+    """A file of the installed example-robot-data (found through its distribution's files)."""
+    try:
+        dist = importlib.metadata.distribution("example-robot-data")
+    except importlib.metadata.PackageNotFoundError:
+        pytest.skip("example-robot-data is not installed")
+    for f in dist.files or ():
+        if str(f).endswith(f"example-robot-data/robots/{relative}"):
+            return Path(dist.locate_file(f))
+    pytest.skip(f"example-robot-data has no {relative}")
+
+
+@pytest.mark.parametrize(
+    "relative, n, nb",
+    [("panda_description/urdf/panda.urdf", 8, 9), ("ur_description/urdf/ur5_robot.urdf", 6, 6)],
+)
+def test_urdf_trees_match_pinocchio_in_every_frame(relative, n, nb):
+    pin = pytest.importorskip("pinocchio")
+    path = _erd(relative)
+    robot = armlab.load(path)
+    assert (robot.n, robot.nb) == (n, nb)
+    model = pin.buildModelFromUrdf(str(path))
+    data = model.createData()
+    names = [j.name for j in robot.joints]
+    G, b = robot.coupling
+    tip = {"panda.urdf": "panda_hand_tcp", "ur5_robot.urdf": "ee_link"}[path.name]
+    for q in robot.random_q(5, seed=3):
+        qf = G @ q + b
+        qp = pin.neutral(model)
+        for k in range(1, model.njoints):
+            i, v = model.idx_qs[k], qf[names.index(model.names[k])]
+            if model.nqs[k] == 2:  # a continuous joint: (cos, sin)
+                qp[i : i + 2] = (math.cos(v), math.sin(v))
+            else:
+                qp[i] = v
+        pin.framesForwardKinematics(model, data, qp)
+        for frame in robot.frames:
+            urdf_name = tip if frame == robot.tool_name else frame
+            want = data.oMf[model.getFrameId(urdf_name)].homogeneous
+            got = robot.base @ robot.fk(q, frame)
+            np.testing.assert_allclose(got, want, rtol=0, atol=1e-9, err_msg=frame)
+
+
+def test_panda_tree_keeps_every_mass_and_the_hand_frames():
+    path = _erd("panda_description/urdf/panda.urdf")
+    robot = armlab.load(path)
+    assert robot.mimic == {"panda_finger_joint2": ("panda_finger_joint1", 1.0, 0.0)}
+    assert {"panda_hand", "panda_hand_tcp", "panda_link8"} <= set(robot.frames)
+    assert robot.parents[-2:] == (6, 6)
+    # masses: every link but the fixed base's
+    text = path.read_text()
+
+    masses = {
+        link.get("name"): float(link.find("inertial/mass").get("value"))
+        for link in ET.fromstring(text).findall("link")
+        if link.find("inertial") is not None
+    }
+    total = sum(v for k, v in masses.items() if k != "panda_link0")
+    assert abs(sum(link.mass for link in robot.links) - total) < 1e-12
+    arm = armlab.load(path, tip="panda_hand")
+    assert arm.tool_link == "panda_link7"
+    q = arm.random_q(seed=1)
+    np.testing.assert_allclose(arm.fk(q), robot.fk(q, "panda_hand"), atol=1e-14)
+    held = robot.locked({"panda_finger_joint1": 0.02})
+    assert held.n == 7 and held.nb == 7
+    sub = armlab.load(path, root="panda_link3")
+    assert sub.base_name == "panda_link3" and sub.n == 5
+
+
+def _urdf(body: str) -> str:
+    return f'<robot name="r">{body}</robot>'
+
+
+def _l(name: str) -> str:
+    return (
+        f'<link name="{name}"><inertial><mass value="1"/>'
+        '<inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>'
+    )
+
+
+def _j(name: str, parent: str, child: str, kind: str = "revolute", inner: str = "") -> str:
+    limit = '<limit lower="-1" upper="1" effort="1" velocity="1"/>' if kind != "fixed" else ""
+    return (
+        f'<joint name="{name}" type="{kind}"><parent link="{parent}"/><child link="{child}"/>'
+        f'<origin xyz="0 0 0.1"/>{limit}{inner}</joint>'
+    )
+
+
+@pytest.mark.filterwarnings("ignore:.*a fixed joint does not move")
+def test_urdf_tree_reading_and_its_errors():
+    tree = _urdf(
+        _l("r") + _l("a") + _l("b") + _l("c") + _l("d")
+        + _j("ja", "r", "a") + _j("jb", "a", "b") + _j("jc", "a", "c", inner='<mimic joint="jb" multiplier="2" offset="0.1"/>')
+        + _j("jd", "c", "d", "fixed", inner='<mimic joint="ja"/>')
+    )  # fmt: skip
+    with pytest.warns(UserWarning, match=r"joint\[@name='jd'\]/mimic: a fixed joint does not move"):
+        robot = armlab.io.urdf.load_urdf(tree)
+    assert robot.parents == (-1, 0, 0) and robot.mimic == {"jc": ("jb", 2.0, 0.1)}
+    # the tool is the deepest link, d, a merged frame: it is named after it
+    assert robot.frames == ("r", "a", "b", "c", "d") and robot.tool_link == "c"
+    assert armlab.io.urdf.load_urdf(tree, tip="b").frames == ("r", "a", "b", "c", "tool", "d")
+    assert abs(robot.links[2].mass - 2.0) < 1e-15  # c with its fixed child d
+    bad = tree.replace('mimic joint="jb"', 'mimic joint="jz"')
+    with pytest.raises(
+        armlab.ModelError, match=r"joint\[@name='jc'\]/mimic: no moving joint named 'jz'"
+    ):
+        armlab.io.urdf.load_urdf(bad)
+    loop = tree.replace(
+        '<joint name="jb" type="revolute">', '<joint name="jb" type="revolute"><mimic joint="jc"/>'
+    )
+    with pytest.raises(armlab.ModelError, match="loop"):
+        armlab.io.urdf.load_urdf(loop)
+    with pytest.raises(armlab.ModelError, match="joint 'jb' is floating"):
+        armlab.io.urdf.load_urdf(
+            tree.replace('name="jb" type="revolute"', 'name="jb" type="floating"')
+        )
+    with pytest.raises(armlab.ModelError, match="tip: no <link> named 'e'"):
+        armlab.io.urdf.load_urdf(tree, tip="e")
+    with pytest.raises(armlab.ModelError, match="root: no <link> named 'x'"):
+        armlab.io.urdf.load_urdf(tree, root="x")
+    two_roots = _urdf(
+        _l("r") + _l("a") + _l("s") + _l("t") + _j("ja", "r", "a") + _j("jt", "s", "t")
+    )
+    with pytest.raises(armlab.ParseError, match=r"2 root links \('r', 's'\): expected one tree"):
+        armlab.io.urdf.load_urdf(two_roots)

@@ -28,15 +28,23 @@ def bundled_models() -> list[str]:
     return sorted(p.stem for p in MODELS_DIR.glob("*.toml"))
 
 
-def load(name_or_path: str | Path) -> Robot:
+def load(name_or_path: str | Path, *, tip: str | None = None, root: str | None = None) -> Robot:
     """A robot: a bundled model by name (``"prrr"``, see :func:`bundled_models`), a ``.toml`` model
-    file (``docs/model-format.md``), or a serial-chain ``.urdf``. Raises :class:`~armlab.ParseError`
-    or :class:`~armlab.ModelError` naming the file, the key and the problem."""
+    file (``docs/model-format.md``), or a ``.urdf`` (a chain or a tree). For a URDF, ``tip`` names
+    the link whose frame is the tool (default: the tip of a chain, else the last link of the
+    longest chain from the root) and ``root`` the link whose subtree is the robot (default: the
+    file's root). Raises :class:`~armlab.ParseError` or :class:`~armlab.ModelError` naming the file,
+    the key and the problem."""
     p = Path(name_or_path)
     if p.suffix.lower() == ".urdf":
         from armlab.io import urdf
 
-        return urdf.load_urdf(p)
+        return urdf.load_urdf(p, tip=tip, root=root)
+    if tip is not None or root is not None:
+        raise ArgumentError(
+            "load: tip= and root= choose the tool and the root of a URDF tree; for another model "
+            "use robot.subtree(tip)"
+        )
     if p.suffix == "" and not p.exists():
         candidate = MODELS_DIR / f"{name_or_path}.toml"
         if not candidate.exists():

@@ -4,17 +4,27 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import warnings
 import xml.etree.ElementTree as ET
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from armlab.errors import ArmlabError, ModelError, ParseError
-from armlab.io._xml import BIG, WORLD_GRAVITY, rotate_inertia, xyz_rpy
+from armlab.errors import ArmlabError, ModelError, ParseError, did_you_mean
+from armlab.io._xml import BIG, WORLD_GRAVITY, rotate_inertia
 from armlab.model import design as _design
-from armlab.model.parts import Joint, Link, align_z, check_inertial, pose_matrix
+from armlab.model.parts import (
+    UNSUPPORTED_JOINTS,
+    Joint,
+    Link,
+    check_inertial,
+    general_joint,
+    pose_matrix,
+    unsupported_joint,
+)
 from armlab.model.robot import Robot
+from armlab.model.tree import Element, Merged, merge_fixed
 
 __all__ = ["load_urdf"]
 
@@ -117,6 +127,7 @@ class _UJoint:
     velocity: float
     effort: float
     where: str
+    mimic: tuple[str, float, float] | None = None  # (source joint, multiplier, offset)
 
 
 def _read_inertial(src: _Src, el: ET.Element, where: str) -> _design.MassProperties | None:
@@ -205,21 +216,13 @@ def _read_joint(src: _Src, el: ET.Element, index: int) -> _UJoint:
     where = _elem("joint", el, index)
     name = _attr(src, el, "name", where)
     jt = _attr(src, el, "type", where)
-    if jt in ("floating", "planar"):
-        raise src.parse(
-            f"{where}/@type",
-            f"{jt} joints are not supported: armlab reads serial chains of revolute, continuous, "
-            "prismatic and fixed joints",
-        )
+    if jt in UNSUPPORTED_JOINTS:
+        raise src.model(f"{where}/@type", unsupported_joint(name, jt))
     if jt not in _SUPPORTED:
         raise src.parse(
             f"{where}/@type", f"unknown joint type {jt!r}; expected one of {_SUPPORTED}"
         )
-    if el.find("mimic") is not None:
-        raise src.parse(
-            f"{where}/mimic",
-            "mimic joints are not supported: every armlab joint has its own variable",
-        )
+    mimic = _read_mimic(src, el, jt, where)
     parents = [p for p in (el.find("parent"),) if p is not None]
     children = [c for c in (el.find("child"),) if c is not None]
     if not parents:
@@ -258,7 +261,28 @@ def _read_joint(src: _Src, el: ET.Element, index: int) -> _UJoint:
         if norm < 1e-12:
             raise src.model(f"{where}/axis/@xyz", f"expected a non-zero axis, got {axis.tolist()}")
     origin = pose_matrix(xyz, rpy)
-    return _UJoint(name, jt, parent, child, origin, xyz, rpy, axis, limits, velocity, effort, where)
+    return _UJoint(
+        name, jt, parent, child, origin, xyz, rpy, axis, limits, velocity, effort, where, mimic
+    )
+
+
+def _read_mimic(src: _Src, el: ET.Element, jt: str, where: str) -> tuple[str, float, float] | None:
+    """``<mimic joint= multiplier= offset=>``: ``(source, multiplier (1), offset (0))``; ignored,
+    with a warning, on a fixed joint."""
+    m_el = el.find("mimic")
+    if m_el is None:
+        return None
+    w = f"{where}/mimic"
+    if jt == "fixed":
+        warnings.warn(
+            f"{src.name}: {w}: a fixed joint does not move; its <mimic> is ignored", stacklevel=4
+        )
+        return None
+    return (
+        _attr(src, m_el, "joint", w),
+        _number(src, m_el, "multiplier", w, 1.0),
+        _number(src, m_el, "offset", w, 0.0),
+    )
 
 
 def _big(v: float) -> float:
@@ -266,9 +290,9 @@ def _big(v: float) -> float:
     return math.copysign(math.inf, v) if abs(v) >= BIG else v
 
 
-def _chain(src: _Src, links: dict[str, _ULink], joints: list[_UJoint]) -> list[str | _UJoint]:
-    """Checks that links and joints form one serial chain; returns it from the root:
-    [root, joint, link, joint, link, ...]."""
+def _tree(src: _Src, links: dict[str, _ULink], joints: list[_UJoint]) -> tuple[str, list[_UJoint]]:
+    """Checks that links and joints form one tree; returns its root link and its joints in
+    topological order (depth first, children in the file's order)."""
     child_of: dict[str, _UJoint] = {}
     children: dict[str, list[_UJoint]] = {name: [] for name in links}
     for j in joints:
@@ -283,37 +307,52 @@ def _chain(src: _Src, links: dict[str, _ULink], joints: list[_UJoint]) -> list[s
             )
         child_of[j.child] = j
         children[j.parent].append(j)
-    for name, cj in children.items():
-        if len(cj) > 1:
-            raise src.parse(
-                links[name].where,
-                f"link {name!r} has {len(cj)} child joints ({', '.join(repr(j.name) for j in cj)}): "
-                "a branching tree is not a serial chain",
-            )
     roots = [name for name in links if name not in child_of]
     if len(roots) != 1:
         if not roots:
             raise src.parse("robot", "no root link (every link is the child of a joint: a cycle)")
         raise src.parse(
-            "robot", f"{len(roots)} root links ({', '.join(map(repr, roots))}): expected one chain"
+            "robot", f"{len(roots)} root links ({', '.join(map(repr, roots))}): expected one tree"
         )
-    out: list[str | _UJoint] = [roots[0]]
-    seen = {roots[0]}
-    name = roots[0]
-    while children[name]:
-        j = children[name][0]
-        name = j.child
-        if name in seen:  # pragma: no cover - impossible with one parent per link and one root
-            raise src.parse(j.where, "the chain has a cycle")
-        seen.add(name)
-        out += [j, name]
+    order: list[_UJoint] = []
+    stack = list(reversed(children[roots[0]]))
+    while stack:
+        j = stack.pop()
+        order.append(j)
+        stack.extend(reversed(children[j.child]))
+    seen = {roots[0], *(j.child for j in order)}
     missing = [n for n in links if n not in seen]
     if missing:
         raise src.parse(
             _elem("link", ET.Element("link", name=missing[0])),
             f"links {missing} are not connected to the root link {roots[0]!r} (a cycle?)",
         )
+    return roots[0], order
+
+
+def _below(src: _Src, root: str, order: list[_UJoint], links: dict[str, _ULink]) -> list[_UJoint]:
+    """The joints of the subtree under the link ``root`` (``load(..., root=)``)."""
+    if root not in links:
+        hint = did_you_mean(root, links)
+        raise src.model("robot", f"root: no <link> named {root!r}{hint}")
+    inside, out = {root}, []
+    for j in order:
+        if j.parent in inside:
+            inside.add(j.child)
+            out.append(j)
     return out
+
+
+def _default_tip(root: str, order: list[_UJoint]) -> str:
+    """The tool's link when none is chosen: the tip of a chain, else the last link of the longest
+    chain from the root (most joints; the first such link in depth-first order)."""
+    depth = {root: 0}
+    best = root
+    for j in order:
+        depth[j.child] = depth[j.parent] + 1
+        if depth[j.child] > depth[best]:
+            best = j.child
+    return best
 
 
 def _parse_xml(source: str | Path) -> tuple[_Src, ET.Element, Path | None]:
@@ -340,27 +379,52 @@ def _parse_xml(source: str | Path) -> tuple[_Src, ET.Element, Path | None]:
     return src, root, path
 
 
-def load_urdf(source: str | Path) -> Robot:
+def load_urdf(source: str | Path, *, tip: str | None = None, root: str | None = None) -> Robot:
     """A :class:`~armlab.Robot` (convention "general") from a URDF file path or URDF text (a string
-    starting with ``<``). See :mod:`armlab.io.urdf` for what is read and what is rejected."""
-    src, root, path = _parse_xml(source)
-    name = _attr(src, root, "name", "robot")
-    links, joints = _read_elements(src, root)
-    chain, base, gravity = _world_mount(_chain(src, links, joints), links)
-    bodies = _walk(src, chain, links)
+    starting with ``<``): the whole tree, fixed joints merged with their frames kept. ``tip``: the
+    link whose frame is the tool (default: the tip of a chain, else the last link of the longest
+    chain from the root); ``root``: a link whose subtree is the robot (default: the file's root).
+    See :mod:`armlab.io.urdf` for what is read and what is rejected."""
+    src, root_el, path = _parse_xml(source)
+    name = _attr(src, root_el, "name", "robot")
+    links, joints = _read_elements(src, root_el)
+    top, order = _tree(src, links, joints)
+    top, order, base, gravity = _world_mount(top, order, links)
+    if root is not None and root != top:
+        top, order = root, _below(src, root, order, links)
+    if not any(j.type != "fixed" for j in order):
+        raise src.parse("robot", "no moving joint (revolute, continuous or prismatic)")
+    m = merge_fixed(top, [_element(src, j, links) for j in order])
+    m.base_shapes[:0] = _shapes(src, links[top], np.eye(4))
+    tip = _default_tip(top, order) if tip is None else tip
+    if tip not in m.where:
+        hint = did_you_mean(tip, m.where)
+        raise src.model("robot", f"tip: no <link> named {tip!r} in the tree under {top!r}{hint}")
+    tool_link, tool = m.place(tip, np.eye(4))
+    if tool_link == top:
+        raise src.model(
+            "robot", f"tip: link {tip!r} is fixed to the root {top!r}: no joint moves it"
+        )
+    frames, tool_name = m.frames, tip  # a merged frame that is the tool is named the tool
+    if any(f.name == tip for f in frames):
+        frames = [f for f in frames if f.name != tip]
+    else:
+        tool_name = next(k for k in ("tool", "tool_point", "tool_frame") if k not in m.where)
+    mimic = {j.name: j.mimic for j in order if j.mimic is not None}
+    for j in order:
+        if j.mimic is not None and j.mimic[0] not in {k.name for k in order if k.type != "fixed"}:
+            raise src.model(
+                f"{j.where}/mimic",
+                f"no moving joint named {j.mimic[0]!r} for joint {j.name!r} to mimic",
+            )
     try:
         return Robot(
-            name=name,
-            convention="general",
-            joints=bodies.joints,
-            links=_moving_links(src, bodies),
-            tool=bodies.tool,
-            base=base,
-            gravity_vector=gravity,
-            base_shapes=bodies.shapes[0],
-            description=f"Imported from URDF ({src.name}).",
-            path=path,
-        )
+            name=name, convention="general", joints=m.joints, links=_moving_links(src, m),
+            tool=tool, base=base, gravity_vector=gravity, base_shapes=m.base_shapes,
+            description=f"Imported from URDF ({src.name}).", path=path, parents=m.parents,
+            frames=frames, mimic=mimic, base_name=top, tool_name=tool_name, tool_link=tool_link,
+            link_names=m.link_names,
+        )  # fmt: skip
     except ModelError as e:
         msg = str(e)
         raise ModelError(msg if msg.startswith(src.name) else f"{src.name}: {msg}") from None
@@ -388,134 +452,85 @@ def _read_elements(src: _Src, root: ET.Element) -> tuple[dict[str, _ULink], list
 
 
 def _world_mount(
-    chain: list[str | _UJoint], links: dict[str, _ULink]
-) -> tuple[list[str | _UJoint], np.ndarray | None, np.ndarray]:
-    """``(chain, base, gravity)``: an empty root link ``world`` fixed to the next link is the world
-    placement ``base`` (4, 4) of frame 0 and leaves the chain; gravity (m/s^2) in frame 0 is then
-    ``R_base^T`` times the z-up world's."""
+    top: str, order: list[_UJoint], links: dict[str, _ULink]
+) -> tuple[str, list[_UJoint], np.ndarray | None, np.ndarray]:
+    """``(root, joints, base, gravity)``: an empty root link ``world`` with one fixed child joint
+    is the world placement ``base`` (4, 4) of frame 0 and leaves the tree; gravity (m/s^2) in frame
+    0 is then ``R_base^T`` times the z-up world's."""
     gravity = np.array(WORLD_GRAVITY)
-    first = links[str(chain[0])]
-    mount = chain[1] if len(chain) > 1 else None
-    if (
-        first.name == "world"
-        and first.empty
-        and isinstance(mount, _UJoint)
-        and mount.type == "fixed"
-    ):
-        base = mount.origin
-        return chain[2:], base, base[:3, :3].T @ gravity
-    return chain, None, gravity
+    first = links[top]
+    mounts = [j for j in order if j.parent == top]
+    if first.name == "world" and first.empty and len(mounts) == 1 and mounts[0].type == "fixed":
+        base = mounts[0].origin
+        rest = [j for j in order if j is not mounts[0]]
+        return mounts[0].child, rest, base, base[:3, :3].T @ gravity
+    return top, order, None, gravity
 
 
-@dataclasses.dataclass
-class _Bodies:
-    """The chain merged into armlab's bodies: body 0 is the base, body k the link moved by joint k.
-    ``parts[k]``: mass properties in link frame k with the URDF link each came from; ``shapes[k]``;
-    ``names[k]``; ``joints`` the moving joints; ``tool`` the last URDF frame in link frame n."""
-
-    parts: list[list[tuple[_design.MassProperties, str]]]
-    shapes: list[list[_design.Shape]]
-    names: list[str]
-    joints: list[Joint]
-    tool: np.ndarray
-
-
-def _walk(src: _Src, chain: list[str | _UJoint], links: dict[str, _ULink]) -> _Bodies:
-    """Merges the fixed joints of ``chain`` into the moving bodies (see :mod:`armlab.io.urdf`)."""
-    # f is the current URDF link frame in armlab link frame k (k: the moving joints so far).
-    f = np.eye(4)
-    merged = True  # f is the identity, so a joint's xyz/rpy can be kept as written
-    bodies = _Bodies([[]], [[]], [str(chain[0])], [], f)
-    for item in chain:
-        if isinstance(item, str):
-            _add_link(src, links[item], f, bodies)
-        elif item.type == "fixed":
-            f = f @ item.origin
-            merged = False
-        else:
-            bodies.joints.append(_moving_joint(item, f, merged))
-            bodies.parts.append([])
-            bodies.shapes.append([])
-            bodies.names.append(item.child)
-            f = np.eye(4)
-            merged = True
-    if not bodies.joints:
-        raise src.parse("robot", "no moving joint (revolute, continuous or prismatic)")
-    bodies.tool = f
-    return bodies
-
-
-def _add_link(src: _Src, link: _ULink, f: np.ndarray, bodies: _Bodies) -> None:
-    """Adds the inertial (not to the base) and the visuals of ``link``, whose frame is ``f`` in the
-    current body's frame, to that body."""
-    k = len(bodies.parts) - 1
-    if link.inertial is not None and k > 0:
-        r, p = f[:3, :3], f[:3, 3]
-        props = _design.MassProperties(
-            mass=link.inertial.mass,
-            com=r @ link.inertial.com + p,
-            inertia=rotate_inertia(r, link.inertial.inertia),
-        )
-        bodies.parts[k].append((props, link.name))
+def _shapes(src: _Src, link: _ULink, f: np.ndarray) -> list[_design.Shape]:
+    """The visuals of ``link`` as visual-only shapes, placed by ``f`` (4, 4)."""
+    out = []
     for kind, dims, pose, w in link.visuals:
         try:
-            bodies.shapes[k].append(_design.Shape(kind, dims, f @ pose, inertial=False))
+            out.append(_design.Shape(kind, dims, f @ pose, inertial=False))
         except ArmlabError as e:
             raise src.model(w, str(e)) from None
+    return out
 
 
-def _moving_joint(j: _UJoint, f: np.ndarray, merged: bool) -> Joint:
-    """armlab's joint for the URDF joint ``j`` placed at ``f @ j.origin``: its axis turned onto z."""
-    xyz, rpy = (j.xyz, j.rpy) if merged else xyz_rpy(f @ j.origin)
-    axis = j.axis
-    align = np.eye(4)
-    align[:3, :3] = align_z(axis / float(np.linalg.norm(axis)))
-    return Joint(
+def _element(src: _Src, j: _UJoint, links: dict[str, _ULink]) -> Element:
+    """The URDF joint ``j`` and its child link as a tree element (a fixed or a moving joint)."""
+    child = links[j.child]
+    moving = None if j.type == "fixed" else _moving_joint(j)
+    return Element(
         j.name,
-        "prismatic" if j.type == "prismatic" else "revolute",
-        j.limits,
-        j.velocity,
-        j.effort,
-        dh=None,
-        offset=0.0,
-        pre=pose_matrix(xyz, rpy) @ align,
-        post=align.T.copy(),
-        xyz=tuple(float(v) for v in xyz),
-        rpy=tuple(float(v) for v in rpy),
-        axis=tuple(float(v) for v in axis),
+        j.parent,
+        j.child,
+        moving,
+        j.origin,
+        child.inertial,
+        tuple(_shapes(src, child, np.eye(4))),
     )
 
 
-def _moving_links(src: _Src, bodies: _Bodies) -> list[Link] | None:
+def _moving_joint(j: _UJoint) -> Joint:
+    """armlab's joint for the URDF joint ``j``, placed at its origin in the parent link frame."""
+    return general_joint(
+        j.name, "prismatic" if j.type == "prismatic" else "revolute", j.limits, j.xyz, j.rpy,
+        j.axis, velocity_limit=j.velocity, effort_limit=j.effort,
+    )  # fmt: skip
+
+
+def _moving_links(src: _Src, m: Merged) -> list[Link] | None:
     """One link per moving body with its merged mass properties, checked; None when no link of
     the file has an inertial (a kinematic model)."""
-    if not any(bodies.parts[1:]):
+    if not any(m.parts):
         return None
     out = []
-    for k in range(1, len(bodies.joints) + 1):
-        w = f"link[@name={bodies.names[k]!r}]"
-        if not bodies.parts[k]:
+    for k, name in enumerate(m.link_names):
+        w = f"link[@name={name!r}]"
+        if not m.parts[k]:
             raise src.model(
                 w,
-                f"the link moved by joint {bodies.joints[k - 1].name!r} has no mass (no "
+                f"the link moved by joint {m.joints[k].name!r} has no mass (no "
                 "<inertial>, or mass 0, on it or its fixed children); armlab needs a mass > 0 "
                 "on every moving link, or no <inertial> anywhere for a kinematic model",
             )
-        parts = [p for p, _ in bodies.parts[k]]
+        parts = [p for p, _ in m.parts[k]]
         props = _design.combine(parts) if len(parts) > 1 else parts[0]
-        where = w if len(parts) == 1 else f"{w} (merged with {[s for _, s in bodies.parts[k][1:]]})"
+        where = w if len(parts) == 1 else f"{w} (merged with {[s for _, s in m.parts[k][1:]]})"
         try:
             check_inertial(props.mass, np.asarray(props.com), np.asarray(props.inertia), where)
         except ModelError as e:
             raise ModelError(f"{src.name}: {e}") from None
         out.append(
             Link(
-                bodies.names[k],
+                name,
                 props.mass,
                 np.array(props.com),
                 np.array(props.inertia),
-                tuple(bodies.shapes[k]),
+                tuple(m.shapes[k]),
                 explicit=True,
-            )
+            )  # fmt: skip
         )
     return out
