@@ -7,16 +7,24 @@
 '<mujoco model="prrr">'
 
 Frames are those of the URDF export (:mod:`armlab.io.urdf`): body ``i`` is armlab's joint frame ``i``,
-placed in its parent body by ``pos``/``quat`` = ``post_{i-1} @ pre_i @ Motion_z(offset_i)`` (the
-offset baked in, so MuJoCo's ``qpos`` equals armlab's ``q``), with a ``hinge`` (revolute) or ``slide``
-(prismatic) joint along ``0 0 1`` through the body origin. Each body's ``<inertial>`` (``pos`` =
-``post_i @ com``, ``fullinertia`` = ``R I R^T`` with ``R`` the rotation of ``post_i``) and its geoms
-(``post_i @ shape.pose``) are in the joint frame. The tool point is the site ``tool`` at the origin of a
-massless body ``tool`` welded to the last body at ``post_n @ robot.tool`` (MuJoCo snaps sites, geoms
-and inertial frames that lie within about 1e-6 of their body's frame onto it, but places bodies
-exactly; so the tool pose is exact, while an inertial or a geom closer than 1e-6 m / 1e-6 rad to the
-joint frame is moved onto it by MuJoCo).
+nested in the body of its parent joint (``robot.parents[i]``; the world body for -1) and placed there
+by ``pos``/``quat`` = ``post_parent @ pre_i @ Motion_z(offset_i)`` (``post`` of the world: the
+identity; the offset baked in, so MuJoCo's ``qpos`` equals armlab's joint values), with a ``hinge``
+(revolute) or ``slide`` (prismatic) joint along ``0 0 1`` through the body origin. Each body's
+``<inertial>`` (``pos`` = ``post_i @ com``, ``fullinertia`` = ``R I R^T`` with ``R`` the rotation of
+``post_i``) and its geoms (``post_i @ shape.pose``) are in the joint frame. The tool point is the site
+``robot.tool_name`` (``tool``) at the origin of a massless body of the same name welded to the tool's
+body at ``post @ robot.tool``, and every named frame (``robot.extra_frames``) is such a body and site
+too, at ``post @ frame.pose`` in its link's body (MuJoCo snaps sites, geoms and inertial frames that lie
+within about 1e-6 of their body's frame onto it, but places bodies exactly; so the frames are exact,
+while an inertial or a geom closer than 1e-6 m / 1e-6 rad to the joint frame is moved onto it by
+MuJoCo).
 
+- **Mimic joints** (``robot.mimic``) keep their own hinge or slide and follow their independent joint
+  by a joint equality ``<joint joint1=mimic joint2=source polycoef="offset multiplier 0 0 0">``
+  (``q_mimic = multiplier q_source + offset``, a mimic of a mimic resolved to the independent joint).
+  MuJoCo enforces an equality as a soft constraint, so its ``qpos`` has one entry per moving joint
+  (``robot.nb``) and its M is that of the free tree; armlab's reduced M is ``G^T M G``.
 - **Frame 0 is MuJoCo's world frame**, and ``robot.gravity_vector`` (given in frame 0) is the option's
   ``gravity``. ``robot.base`` (frame 0 in the user's world) is not applied to any body, so the
   kinematics relative to frame 0 are unchanged; it is recorded as the custom numeric ``armlab_base``
@@ -35,7 +43,8 @@ joint frame is moved onto it by MuJoCo).
 - ``actuators``: ``"none"``; ``"motor"`` (``gear 1``, ``ctrlrange`` +-effort limit when finite); or
   ``"position"``: MuJoCo's position servo ``force = kp (ctrl - q) - kv qdot`` with ``kp`` and ``kv`` from
   ``robot.gains["pd"]["kp"]`` and ``["kd"]`` (or the ``kp``, ``kd`` arguments) and ``forcerange``
-  +-effort limit when finite. One actuator per joint, named like the joint.
+  +-effort limit when finite. One actuator per independent coordinate (``robot.n``; a mimic
+  joint has none), named like its joint.
 - ``<compiler angle="radian">``; numbers are written exactly (the shortest decimal that reads back as
   the same double, at most 17 significant digits).
 """
@@ -50,7 +59,8 @@ from typing import Any
 import numpy as np
 
 from armlab.errors import ArgumentError
-from armlab.io._xml import PRIMITIVES, fmt, fmts, joint_frame_chain, local_mesh
+from armlab.io._xml import PRIMITIVES, fmt, fmts, local_mesh
+from armlab.io.urdf.export import ExportFrame, joint_frame_tree
 from armlab.model import design as _design
 from armlab.model.robot import Robot
 
@@ -194,6 +204,7 @@ def to_mjcf(
     _worldbody(ET.SubElement(root, "worldbody"), asset, robot, segments)
     if len(asset) == 0:
         root.remove(asset)
+    _equalities(root, robot)
     if actuators != "none":
         _actuators(ET.SubElement(root, "actuator"), robot, actuators, gains)
     ET.indent(root, space="  ")
@@ -227,14 +238,24 @@ def _header(root: ET.Element, robot: Robot, ts: float, integrator: str) -> None:
     )
 
 
+def _frame_body(parent: ET.Element, f: ExportFrame) -> None:
+    """A named frame as a massless body welded at its pose, with a site of the same name at its
+    origin (MuJoCo places bodies exactly, while it snaps a site within about 1e-6 of its body's
+    frame onto it)."""
+    body = ET.SubElement(parent, "body", name=f.name)
+    _place(body, f.pose)
+    ET.SubElement(body, "site", name=f.name, size="0.01")
+
+
 def _worldbody(world: ET.Element, asset: ET.Element, robot: Robot, segments: int) -> None:
-    """The base geometry and the nested bodies of the chain, each with its joint, inertial and
-    geometry, and the tool body."""
+    """The base geometry and the nested bodies of the tree (each in its parent body), each with
+    its joint, inertial and geometry, then the tool and the named frames as welded bodies with a
+    site."""
     _geoms(world, asset, [(s, s.pose) for s in robot.base_shapes], "base", _BASE_RGBA, segments)
-    bodies, tool = joint_frame_chain(robot)
-    parent = world
-    for b in bodies:
-        body = ET.SubElement(parent, "body", name=b.name)
+    tree = joint_frame_tree(robot)
+    elements: list[ET.Element] = []
+    for b in tree.bodies:
+        body = ET.SubElement(world if b.parent < 0 else elements[b.parent], "body", name=b.name)
         _place(body, b.origin)
         _joint(body, b.joint)
         i = b.inertia
@@ -246,12 +267,28 @@ def _worldbody(world: ET.Element, asset: ET.Element, robot: Robot, segments: int
             fullinertia=fmts([i[0, 0], i[1, 1], i[2, 2], i[0, 1], i[0, 2], i[1, 2]]),
         )
         _geoms(body, asset, list(b.shapes), b.name, _LINK_RGBA, segments)
-        parent = body
-    # The tool point gets its own (massless, welded) body: MuJoCo treats a site within 1e-6 of its
-    # body's frame as coinciding with it, while body placements are used exactly.
-    tool_body = ET.SubElement(parent, "body", name="tool")
-    _place(tool_body, tool)
-    ET.SubElement(tool_body, "site", name="tool", size="0.01")
+        elements.append(body)
+    for f in (tree.tool, *tree.frames):
+        _frame_body(world if f.body < 0 else elements[f.body], f)
+
+
+def _equalities(root: ET.Element, robot: Robot) -> None:
+    """One joint equality per mimic joint: ``q_mimic = offset + multiplier q_source`` (MuJoCo's
+    ``polycoef``), the source an independent joint."""
+    mimics = [b for b in joint_frame_tree(robot).bodies if b.mimic is not None]
+    if not mimics:
+        return
+    eq = ET.SubElement(root, "equality")
+    for b in mimics:
+        src, mult, off = b.mimic
+        ET.SubElement(
+            eq,
+            "joint",
+            name=f"mimic_{b.joint.name}",
+            joint1=b.joint.name,
+            joint2=src,
+            polycoef=fmts([off, mult, 0.0, 0.0, 0.0]),
+        )
 
 
 def _joint(body: ET.Element, joint: Any) -> None:
@@ -281,8 +318,9 @@ def _actuators(
     act: ET.Element, robot: Robot, actuators: str, gains: tuple[np.ndarray, np.ndarray] | None
 ) -> None:
     """One motor (torque, ctrlrange the effort limit) or position servo (``kp``, ``kv`` = ``kd``,
-    forcerange the effort limit) per joint."""
-    for k, joint in enumerate(robot.joints):
+    forcerange the effort limit) per independent coordinate (mimic joints follow theirs)."""
+    for k, i in enumerate(robot.tree.independent):
+        joint = robot.joints[i]
         effort = float(joint.effort_limit)
         if actuators == "motor":
             a = ET.SubElement(act, "motor", name=joint.name, joint=joint.name, gear="1")
