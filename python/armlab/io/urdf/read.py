@@ -292,7 +292,7 @@ def _big(v: float) -> float:
 
 def _tree(src: _Src, links: dict[str, _ULink], joints: list[_UJoint]) -> tuple[str, list[_UJoint]]:
     """Checks that links and joints form one tree; returns its root link and its joints in
-    topological order (depth first, children in the file's order)."""
+    topological order (the file's order when it lists every parent joint before its children)."""
     child_of: dict[str, _UJoint] = {}
     children: dict[str, list[_UJoint]] = {name: [] for name in links}
     for j in joints:
@@ -314,12 +314,18 @@ def _tree(src: _Src, links: dict[str, _ULink], joints: list[_UJoint]) -> tuple[s
         raise src.parse(
             "robot", f"{len(roots)} root links ({', '.join(map(repr, roots))}): expected one tree"
         )
+    # topological order, stable: the file's order where it lists each parent before its children
     order: list[_UJoint] = []
-    stack = list(reversed(children[roots[0]]))
-    while stack:
-        j = stack.pop()
-        order.append(j)
-        stack.extend(reversed(children[j.child]))
+    reached, left = {roots[0]}, list(joints)
+    while True:
+        ready = [j for j in left if j.parent in reached]
+        if not ready:
+            break
+        for j in left:
+            if j.parent in reached:
+                order.append(j)
+                reached.add(j.child)
+        left = [j for j in left if j.child not in reached]
     seen = {roots[0], *(j.child for j in order)}
     missing = [n for n in links if n not in seen]
     if missing:
@@ -345,13 +351,16 @@ def _below(src: _Src, root: str, order: list[_UJoint], links: dict[str, _ULink])
 
 def _default_tip(root: str, order: list[_UJoint]) -> str:
     """The tool's link when none is chosen: the tip of a chain, else the last link of the longest
-    chain from the root (most joints; the first such link in depth-first order)."""
-    depth = {root: 0}
-    best = root
+    chain from the root (most joints; of equal chains, the one whose last joint comes first in the
+    file) among the links that some joint moves."""
+    depth, moved = {root: 0}, {root: False}
+    best = None
     for j in order:
         depth[j.child] = depth[j.parent] + 1
-        if depth[j.child] > depth[best]:
+        moved[j.child] = moved[j.parent] or j.type != "fixed"
+        if moved[j.child] and (best is None or depth[j.child] > depth[best]):
             best = j.child
+    assert best is not None  # the caller checked there is a moving joint
     return best
 
 
