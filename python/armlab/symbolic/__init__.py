@@ -2,8 +2,11 @@
 
 - :mod:`armlab.symbolic.kinematics`: :class:`SymbolicChain`, forward kinematics and geometric
   Jacobians of DH chains, with LaTeX, Markdown and Python output.
+- :mod:`armlab.symbolic.tree`: :class:`~armlab.symbolic.tree.SymbolicTree`, forward kinematics of
+  every named frame and frame Jacobians of kinematic trees (general joints, mimic couplings).
 - :mod:`armlab.symbolic.dynamics`: :class:`~armlab.symbolic.dynamics.SymbolicDynamics`, the mass
-  matrix, Coriolis matrix and gravity torque by the Euler-Lagrange route, with the same outputs.
+  matrix, Coriolis matrix and gravity torque of a chain or a tree by the Euler-Lagrange route, with
+  the same outputs.
 - :mod:`armlab.symbolic.dh`: DH rows, joints, the tool transform and parameter paths as SymPy;
   :mod:`armlab.symbolic.exact`: exact numbers from the model's floats (0.3 -> 3/10, -pi/2).
 - :mod:`armlab.symbolic.codegen`: the outputs both share: LaTeX with optional common
@@ -23,5 +26,13 @@ from armlab.symbolic.kinematics import (
     SymbolicJoint,
     dh_transform,
 )
+from armlab.symbolic.tree import SymbolicTree
 
-__all__ = ["CONVENTIONS", "JOINT_TYPES", "SymbolicChain", "SymbolicJoint", "dh_transform"]
+__all__ = [
+    "CONVENTIONS",
+    "JOINT_TYPES",
+    "SymbolicChain",
+    "SymbolicJoint",
+    "SymbolicTree",
+    "dh_transform",
+]
