@@ -1,22 +1,26 @@
-"""Symbolic rigid-body dynamics of serial DH chains (SymPy): mass matrix, Coriolis matrix, gravity.
+"""Symbolic rigid-body dynamics of chains and trees (SymPy): mass matrix, Coriolis matrix, gravity.
 
-Built on :class:`armlab.symbolic.SymbolicChain` (the link poses and joint axes) and the links'
-inertial parameters, by the Euler-Lagrange route of Spong, Hutchinson and Vidyasagar (2006), ch. 7,
-which is independent of the core's recursive algorithms. It never imports ``armlab._core``.
+Built on :class:`armlab.symbolic.SymbolicChain` (a DH chain) or
+:class:`armlab.symbolic.tree.SymbolicTree` (any tree, mimic joints included: the link poses and
+joint axes) and the links' inertial parameters, by the Euler-Lagrange route of Spong, Hutchinson
+and Vidyasagar (2006), ch. 7, which is independent of the core's recursive algorithms. It never
+imports ``armlab._core``.
 
 With ``p_i`` the centre of mass of link i and ``R_i = R_0_i`` the rotation of link frame i in frame 0
-(both in terms of the free joint variables ``q``):
+(both in terms of the free coordinates ``q``; a mimic joint's value is ``multiplier q_s + offset``,
+so the derivation is that of the reduced system, ``q_full = G q + b``, as in Pinocchio 3):
 
-- ``Jv_i = d p_i / d q`` (3 x m) and ``Jw_i`` (3 x m), whose column j is the axis ``z_j`` (base axes)
-  of free revolute joint j when it moves link i, else 0 (the geometric Jacobian of sec. 4.6);
+- ``Jv_i = d p_i / d q`` (3 x m) and ``Jw_i`` (3 x m), whose column c is ``sum_j (d q_j / d q_c)
+  z_j`` over the revolute joints j on the support of link i (the joints from the base to it), with
+  ``z_j`` the axis of joint j in base axes (the geometric Jacobian of sec. 4.6, ``Jw_full G``);
 - ``M = sum_i m_i Jv_i^T Jv_i + Jw_i^T R_i I_i R_i^T Jw_i`` with ``I_i`` about the CoM in link axes
-  (the kinetic energy of the links, ch. 7);
+  (the kinetic energy of the links, ch. 7); with a mimic joint it is ``G^T M_full G``;
 - ``C_kj = sum_i c_ijk qd_i`` with the Christoffel symbols of the first kind
   ``c_ijk = 1/2 (dM_kj/dq_i + dM_ki/dq_j - dM_ij/dq_k)`` (ch. 7), so ``Mdot - 2C`` is
   skew-symmetric and ``C qd`` is the Coriolis and centrifugal torque;
 - ``V = -sum_i m_i gravity . p_i`` and ``g = dV/dq`` (ch. 7), the torque that holds the arm still.
 
-Locked joints (``lock``) are held at given values (their ``qd = qdd = 0``): the reduced model has the
+Locked coordinates (``lock``) are held at given values (their ``qd = qdd = 0``): the reduced model has the
 same formulas in the remaining joints, i.e. the rows and columns of the free joints of the full model
 evaluated at the locked values. The report's "2D case" is ``lock={"d1": 0, "theta2": 0}``.
 
@@ -55,6 +59,7 @@ from armlab.symbolic import codegen
 from armlab.symbolic.dh import parameter_symbol
 from armlab.symbolic.exact import number
 from armlab.symbolic.kinematics import SymbolicChain
+from armlab.symbolic.tree import SymbolicTree
 
 __all__ = ["SymbolicDynamics", "SymbolicLink"]
 
@@ -114,26 +119,43 @@ def _tensor(value: Any, exact: bool, what: str) -> sp.Matrix:
     return m
 
 
-class SymbolicDynamics:
-    """``M(q)``, ``C(q, qd)`` and ``g(q)`` of a :class:`SymbolicChain` with inertial parameters.
+def _kinematics_of(
+    robot: Any, symbols: Mapping[str, Any], exact: bool, simplify: bool
+) -> SymbolicChain | SymbolicTree:
+    """A DH chain's :class:`SymbolicChain`, else (a general chain, a tree, mimic joints) the
+    robot's :class:`SymbolicTree`, whose parameters cannot be made symbolic."""
+    if getattr(robot, "dh", None) is not None and not getattr(robot, "mimic", None):
+        return SymbolicChain.from_robot(robot, symbols=symbols, exact=exact, simplify=simplify)
+    if symbols:
+        raise ArgumentError(
+            f"symbols: {sorted(symbols)}: only a DH chain's kinematic parameters can be symbolic; "
+            "a tree takes 'link[i]....' and 'gravity' paths"
+        )
+    return SymbolicTree.from_robot(robot, exact=exact, simplify=simplify)
 
-    Build one with :meth:`from_robot`, or from a chain, one :class:`SymbolicLink` per joint and the
-    gravity vector (3, frame 0). ``lock`` maps joints (0-based index or name) to the value they are
-    held at. Results are cached; ``simplify=True`` passes every entry through ``trigsimp`` after
+
+class SymbolicDynamics:
+    """``M(q)``, ``C(q, qd)`` and ``g(q)`` of a :class:`SymbolicChain` or
+    :class:`~armlab.symbolic.tree.SymbolicTree` with inertial parameters.
+
+    Build one with :meth:`from_robot`, or from a chain or tree, one :class:`SymbolicLink` per moving
+    joint and the gravity vector (3, frame 0). ``lock`` maps coordinates (0-based index or name) to
+    the value they are held at. Results are cached; ``simplify=True`` passes every entry through ``trigsimp`` after
     expanding (seconds for two free joints; use ``simplify=False`` for full 4- to 6-joint models).
 
     Attributes:
-        chain: the kinematic chain.
-        links: the links' inertial parameters.
+        chain: the kinematics (a :class:`SymbolicChain` or a
+            :class:`~armlab.symbolic.tree.SymbolicTree`).
+        links: the links' inertial parameters, one per moving joint.
         gravity: 3 x 1, m/s^2 in frame 0.
-        locked: ``{joint index: value}``.
-        free: indices of the free joints, base to tip.
+        locked: ``{coordinate index: value}``.
+        free: indices of the free coordinates (of ``chain.q``).
         q: their variables (a tuple of symbols, m or rad); ``qd``: their rates (``d`` + name).
     """
 
     def __init__(
         self,
-        chain: SymbolicChain,
+        chain: SymbolicChain | SymbolicTree,
         links: Sequence[SymbolicLink],
         gravity: Any,
         *,
@@ -142,8 +164,10 @@ class SymbolicDynamics:
     ) -> None:
         self.chain = chain
         self.links = tuple(links)
-        if len(self.links) != chain.n:
-            raise ModelError(f"expected one link per joint ({chain.n}), got {len(self.links)}")
+        if len(self.links) != len(chain.joints):
+            raise ModelError(
+                f"expected one link per joint ({len(chain.joints)}), got {len(self.links)}"
+            )
         g = sp.Matrix(gravity) if not isinstance(gravity, sp.MatrixBase) else sp.Matrix(gravity)
         if g.shape not in ((3, 1), (1, 3)):
             raise ShapeError(f"gravity: expected three entries, got shape {g.shape}")
@@ -167,6 +191,11 @@ class SymbolicDynamics:
 
     def _joint_index(self, key: int | str) -> int:
         if isinstance(key, str):
+            if key not in self.chain.joint_names and key in [j.name for j in self.chain.joints]:
+                raise ArgumentError(
+                    f"lock: joint {key!r} is a mimic joint; lock the coordinate it follows "
+                    f"(one of {self.chain.joint_names})"
+                )
             if key not in self.chain.joint_names:
                 raise ArgumentError(
                     f"lock: no joint named {key!r}; joints: {self.chain.joint_names}"
@@ -188,10 +217,12 @@ class SymbolicDynamics:
         exact: bool = True,
         simplify: bool = True,
     ) -> SymbolicDynamics:
-        """The dynamics of an ``armlab.Robot`` (DH convention): its DH table, tool, links (mass, CoM
-        and inertia in link frames) and ``gravity_vector``. ``symbols``: kinematic paths as in
-        :meth:`SymbolicChain.from_dh` and the inertial paths of the module docstring; ``exact``:
-        numbers become the rationals they print as (see :meth:`SymbolicChain.from_dh`)."""
+        """The dynamics of an ``armlab.Robot``: its kinematics (a DH chain's table and tool, or any
+        tree's joints, parents and mimic couplings: :meth:`SymbolicTree.from_robot`), links (mass,
+        CoM and inertia in link frames) and ``gravity_vector``. ``symbols``: kinematic paths as in
+        :meth:`SymbolicChain.from_dh` (DH chains only) and the inertial paths of the module
+        docstring; ``exact``: numbers become the rationals they print as (see
+        :meth:`SymbolicChain.from_dh`)."""
         if not getattr(robot, "has_inertia", False):
             raise ModelError(
                 f"{getattr(robot, 'name', 'robot')}: no inertial parameters to derive from"
@@ -199,8 +230,8 @@ class SymbolicDynamics:
         kinematic, inertial = {}, {}
         for path, value in (symbols or {}).items():
             (inertial if path.startswith("link[") or path == "gravity" else kinematic)[path] = value
-        chain = SymbolicChain.from_robot(robot, symbols=kinematic, exact=exact, simplify=simplify)
-        n = chain.n
+        chain = _kinematics_of(robot, kinematic, exact, simplify)
+        n = len(chain.joints)
         masses: list[sp.Expr] = []
         coms: list[list[sp.Expr]] = []
         tensors: list[sp.Matrix] = []
@@ -281,19 +312,34 @@ class SymbolicDynamics:
             self._cache["com"] = out
         return list(self._cache["com"])
 
+    def support(self, i: int) -> tuple[int, ...]:
+        """The joints that move link ``i``: from the base to it along the parents, base first."""
+        parents = self.chain.parents
+        out = []
+        while i >= 0:
+            out.append(i)
+            i = parents[i]
+        return tuple(reversed(out))
+
     def com_jacobians(self) -> list[tuple[sp.ImmutableMatrix, sp.ImmutableMatrix]]:
-        """``(Jv_i, Jw_i)`` per link (3 x m each, m free joints): the CoM's linear velocity and the
-        link's angular velocity (base axes) per unit rate of the free joints."""
+        """``(Jv_i, Jw_i)`` per link (3 x m each, m free coordinates): the CoM's linear velocity and
+        the link's angular velocity (base axes) per unit rate of the free coordinates, nonzero only
+        in the columns of the coordinates of the link's support."""
         if "jac" not in self._cache:
             axes = [z.xreplace(self._subs) for z, _ in self.chain.joint_axes()]
+            values = self.chain.joint_values
             out = []
             for i, p in enumerate(self.com_positions()):
-                jv = p.jacobian(sp.Matrix(self.q))
-                cols = []
-                for j in self.free:
-                    moves = j <= i and self.chain.joint_types[j] == "revolute"
-                    cols.append(axes[j] if moves else sp.zeros(3, 1))
-                jw = sp.Matrix.hstack(*cols)
+                on_path = self.support(i)
+                jv, jw = sp.zeros(3, len(self.q)), sp.zeros(3, len(self.q))
+                for c, qc in enumerate(self.q):
+                    rates = {j: sp.diff(values[j], qc) for j in on_path}
+                    if all(r == 0 for r in rates.values()):
+                        continue  # coordinate c moves no joint on the path: zero columns
+                    jv[:, c] = p.diff(qc)
+                    for j, rate in rates.items():
+                        if rate != 0 and self.chain.joints[j].joint_type == "revolute":
+                            jw[:, c] += rate * axes[j]
                 out.append((sp.ImmutableMatrix(jv), sp.ImmutableMatrix(jw)))
             self._cache["jac"] = out
         return list(self._cache["jac"])
@@ -421,8 +467,9 @@ class SymbolicDynamics:
         locks = ", ".join(
             f"${sp.latex(self.chain.q[i])} = {sp.latex(v)}$" for i, v in sorted(self.locked.items())
         )
+        kind = "a tree" if isinstance(self.chain, SymbolicTree) else f"{self.chain.convention} DH"
         lines = [
-            f"# Dynamics of {self.chain.repr_types()} ({self.chain.convention} DH)",
+            f"# Dynamics of {self.chain.repr_types()} ({kind})",
             "",
             f"Free joints: {names}" + (f"; locked: {locks}." if locks else "."),
             "",

@@ -196,6 +196,16 @@ class SymbolicChain:
         return tuple(j.joint_type for j in self.joints)
 
     @property
+    def parents(self) -> tuple[int, ...]:
+        """Each joint's parent joint (-1: the base): ``i - 1`` in a chain."""
+        return tuple(range(-1, self.n - 1))
+
+    @property
+    def joint_values(self) -> tuple[sp.Symbol, ...]:
+        """Each joint's value in the coordinates: the joint variables themselves in a chain."""
+        return self.q
+
+    @property
     def free_parameters(self) -> set[sp.Symbol]:
         """Every symbol of the model other than the joint variables (the symbolic lengths, ...)."""
         return self._model_symbols() - set(self.q)
