@@ -40,7 +40,7 @@ model_method! {
     /// True
     /// >>> robot.fk(np.zeros((5, 4))).shape
     /// (5, 4, 4)
-    /// >>> robot.fk(robot.pose("home"), frame="link3").shape
+    /// >>> robot.fk(robot.pose("home"), frame="arm").shape
     /// (4, 4)
     #[pyo3(signature = (q, frame = None, *, out = None))]
     fn fk(q) options(frame: Option<&pyo3::Bound<'py, pyo3::PyAny>>) model model

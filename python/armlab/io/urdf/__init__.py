@@ -1,4 +1,4 @@
-"""URDF export and import of serial chains: :mod:`~armlab.io.urdf.export` and
+"""URDF export and import of kinematic trees (serial chains included): :mod:`~armlab.io.urdf.export` and
 :mod:`~armlab.io.urdf.read`, with what they share with MJCF in :mod:`armlab.io._xml`.
 
 >>> import armlab
@@ -23,6 +23,12 @@ absorbed on both sides:
   ``post_i``, written with ``rpy="0 0 0"``) and the shapes (``post_i @ shape.pose``) are expressed in
   the joint frame;
 - a fixed joint ``tool_joint`` to an empty link ``tool`` at ``post_n @ robot.tool``: the tool point.
+
+A tree writes each moving joint with its real parent link (``robot.parents``; the joint's
+``<origin>`` then starts from its parent's ``post``), each extra named frame as an empty link on a
+fixed joint at its pose, and each mimic joint with ``<mimic joint= multiplier= offset=>`` naming its
+independent joint; reloaded in Pinocchio (with mimic support) the export gives the same FK of every
+frame and the same dynamics.
 
 For the modified DH convention ``post`` is the identity and the URDF link frames are armlab's link
 frames. The link ``base`` is frame 0; it carries ``robot.base_shapes``. With ``world=True`` (default)
@@ -49,31 +55,32 @@ significant digits).
 Import (:func:`load_urdf`)
 ==========================
 
-A serial chain (every link has at most one child joint) of ``revolute``, ``continuous``,
-``prismatic`` and ``fixed`` joints becomes a ``general`` robot: armlab link frame ``i`` is the URDF
-frame of the link moved by the ``i``-th moving joint, the joint's placement and axis (any direction
-and sign, normalised; URDF's default is ``1 0 0``) go to ``Joint.xyz``, ``rpy`` and ``axis``, and the
-offset is 0. Fixed joints are merged:
+A whole tree of ``revolute``, ``continuous``, ``prismatic`` and ``fixed`` joints becomes a
+``general`` robot (for a serial chain, exactly what it was before trees): every moving joint a
+body, with its parent (``robot.parents``), in the file's order when that order is topological (a
+parent's joint before its children's) and else in a stable topological sort, so the coordinates
+follow the file. Armlab link frame ``i`` is the URDF frame of the link moved by the ``i``-th moving
+joint, named after that link; the joint's placement and axis (any direction and sign, normalised;
+URDF's default is ``1 0 0``) go to ``Joint.xyz``, ``rpy`` and ``axis``, and the offset is 0. Fixed
+joints are merged into the moving body they hang from, wherever they are in the tree (masses add,
+CoMs average, inertias combine by the parallel-axis theorem; visuals join that body's shapes), and
+the frame of each fixed joint's child link is kept as a named frame (``robot.frames``), so every
+URDF link has a frame of its name. Fixed links before the first moving joint of every branch join
+the base: their frames are kept, their visuals become ``robot.base_shapes``, their inertials are
+dropped (the base does not move).
 
-- inside the chain, the fixed child's transform goes into the next joint's placement, its inertial
-  into the moving link before it (masses add, CoMs average, inertias combine by the parallel-axis
-  theorem) and its visuals into that link's shapes;
-- after the last moving joint the fixed transforms make ``robot.tool`` (the frame of the last link);
-- before the first moving joint they go into the first joint's placement; their visuals become
-  ``robot.base_shapes`` and their inertials are dropped (the base does not move).
-
-An empty root link named ``world`` joined to the next link by a fixed joint is read as the world
-placement ``robot.base``; gravity is then ``R_base^T (0, 0, -9.81)`` in frame 0 (ROS's z-up world),
-else ``(0, 0, -9.81)``. Inertials are read from their ``<origin>`` as ``com = xyz`` and
-``inertia = R I R^T``. Box, cylinder and sphere visuals become visual-only shapes; meshes,
-``<collision>``, ``<dynamics>``, ``<transmission>`` and other extensions are ignored. If no link has an
-inertial, the robot is kinematic only (``robot.has_inertia`` is False). A ``velocity`` or ``effort`` of
-0, which some exporters write for "unspecified", is read as no limit.
+``<mimic joint= multiplier= offset=>`` makes a joint follow another, ``q = multiplier q_joint +
+offset``: it is not a coordinate of its own (``robot.n`` counts the independent joints, ``robot.nb``
+every moving joint; see ``docs/trees.md``); a ``<mimic>`` on a fixed joint means nothing and is
+ignored with a warning. The tool is the tip link of a chain; in a branching tree, the last link of
+the longest chain that some joint moves (ties: the first in the file), or the link named by
+``armlab.load(path, tip="link")``; ``root="link"`` loads only the tree under that link.
 
 Rejected, with a :class:`~armlab.ParseError` naming the file and the element: malformed XML, a root
-that is not ``<robot>``, missing or non-numeric attributes, ``floating`` and ``planar`` joints,
-``<mimic>``, branching trees, several roots, cycles, unknown links, a revolute or prismatic joint
-without ``<limit>``. Non-physical values (a negative mass, an inertia that is not positive
+that is not ``<robot>``, missing or non-numeric attributes, ``floating`` and ``planar`` joints (armlab models fixed-base
+arms; a :class:`~armlab.ModelError` naming the joint),
+several roots, cycles, a link with two parents, unknown links, a mimic of a missing joint or a mimic
+chain that loops, a revolute or prismatic joint without ``<limit>``. Non-physical values (a negative mass, an inertia that is not positive
 definite or breaks the triangle inequality, a moving link without mass in a robot with masses,
 ``lower >= upper``, a zero axis) raise :class:`~armlab.ModelError`, also naming file and element.
 """
