@@ -8,7 +8,9 @@ round so that drifts of this noisy machine hit all of them alike, and the median
 reported with the armlab/peer ratio (below 1: armlab is faster). Results go to bench/results.json.
 
 Peers: Pinocchio (`pin`, loading armlab's URDF export), Robotics Toolbox for Python (`DHRobot` from
-the same DH table) and MuJoCo where it computes the same quantity.
+the same DH table) and MuJoCo where it computes the same quantity. The "trees" group
+(bench/trees.py) loads real arm descriptions as shipped (the Panda with its fingers, the UR5 with
+its fixed frames) from the same URDF file in armlab and Pinocchio.
 """
 
 from __future__ import annotations
@@ -465,8 +467,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument(
         "--only",
         nargs="+",
-        choices=("kinematics", "dynamics", "ik", "simulation"),
-        default=("kinematics", "dynamics", "ik", "simulation"),
+        choices=("kinematics", "dynamics", "ik", "simulation", "trees"),
+        default=("kinematics", "dynamics", "ik", "simulation", "trees"),
         help="which groups of cases to run",
     )
     args = p.parse_args(argv)
@@ -482,6 +484,10 @@ def main(argv: list[str] | None = None) -> int:
             cases += ik_cases(name, args.quick)
     if "simulation" in args.only:
         cases += simulation_cases(args.quick)
+    if "trees" in args.only:
+        from trees import tree_cases  # bench/trees.py
+
+        cases += tree_cases(args.quick, Case, agree, armlab_threads())
     print(f"armlab benchmarks: {len(cases)} cases, {rounds} rounds each, medians of per-call time")
     print(
         f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
