@@ -275,6 +275,20 @@ def test_lock_a_coordinate_of_a_tree(core_dynamics):
         assert relative_error(f_g(q)[:, 0], held.gravity(q)) <= TOL
 
 
+def test_outputs_of_a_tree():
+    """A frame's pose as a standalone numpy function, LaTeX and the dynamics' Markdown page."""
+    robot = mimic_robot()
+    tree = SymbolicTree.from_robot(robot, simplify=False)
+    namespace: dict = {}
+    exec(tree.to_python("camera", name="camera_pose"), namespace)
+    q = robot.random_q(seed=2)
+    assert relative_error(namespace["camera_pose"](q), robot.fk(q, frame="camera")) <= TOL
+    assert tree.to_latex("fk", name="T_{0P}").startswith("T_{0P} = ")
+    page = _dynamics(robot).to_markdown()
+    assert page.startswith("# Dynamics of RRPP (a tree)")
+    assert "Free joints: $shoulder$, $finger_{a}$." in page
+
+
 # ----------------------------------------------------------------------------------------------------
 # errors
 
