@@ -175,3 +175,20 @@ def test_bad_suffix(moving, tmp_path, name):
 def test_every_and_frames(moving, tmp_path):
     path = viz.animate(moving, tmp_path / "every.gif", every=20, frames=True, dpi=40)
     assert len(gif_frames(path)) == len(moving.t[::20])
+
+
+def test_tree_with_mimic_fingers_animates(tmp_path):
+    from test_tree_export import arm_with_fingers
+
+    arm = arm_with_fingers()
+    t = np.linspace(0.0, 0.3, 4)
+    q0, q1 = arm.random_q(seed=1), arm.random_q(seed=2)
+    q = q0 + (t / t[-1])[:, None] * (q1 - q0)
+    z = np.zeros_like(q)
+    traj = Trajectory(arm, t, q, z, z, z, q.copy(), z)
+    frames = gif_frames(viz.animate(traj, tmp_path / "tree.gif", fps=10, dpi=40, frames=True))
+    assert len(frames) == 4
+    top = strip_rows(arm, frames[0].shape)
+    assert (np.abs(frames[-1][top:] - frames[0][top:]).sum(axis=2) > 60).sum() > 50
+    _fig, _ax, texts = animation_figure(arm)
+    assert len(texts) == 1 + arm.n  # the time, then one line per independent coordinate

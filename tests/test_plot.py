@@ -430,3 +430,79 @@ def test_example_script_writes_every_picture(tmp_path, monkeypatch, capsys):
         im = np.asarray(Image.open(out / f"{stem}.png").convert("RGB")).astype(int)
         assert (np.abs(im - 255).max(axis=2) > 6).mean() > 0.05, stem
     assert "14 files" in capsys.readouterr().out
+
+
+# ----------------------------------------------------------------------------------------------------
+# trees: a 3-joint branching tree, a 7-joint arm with two fingers (one mimicking the other)
+
+
+def tree_robots():
+    from test_tree_export import arm_with_fingers, branching_tree
+
+    return [branching_tree(), arm_with_fingers()]
+
+
+@pytest.mark.parametrize("k", [0, 1], ids=["branching", "arm7_fingers"])
+def test_trees_draw_every_body_from_its_parent(k):
+    from armlab.viz.mesh import _body_polylines, parent_frames
+
+    robot = tree_robots()[k]
+    q = robot.random_q(seed=4)
+    mesh = viz.robot_mesh(robot, q)
+    assert set(mesh.link.tolist()) == set(range(robot.nb + 1))  # the base and every link
+    frames = robot.fk_all(q)
+    pieces = _body_polylines(robot, q, frames)
+    for j, p in enumerate(parent_frames(robot), start=1):
+        joint_origin = (frames[p] @ robot.joints[j - 1].pre)[:3, 3]
+        # link j runs from its parent's frame through its joint frame to its own frame
+        assert any(np.allclose(pl[0], frames[p, :3, 3]) for pl in pieces[p])
+        assert any(np.allclose(pl, [joint_origin, frames[j, :3, 3]]) for pl in pieces[j])
+    # the tool and the named frames hang from their links
+    tool_body = robot.link_names.index(robot.tool_link) + 1
+    assert any(np.allclose(pl[-1], frames[robot.nb + 1, :3, 3]) for pl in pieces[tool_body])
+    # every frame origin lies on the drawing
+    radius = 0.02 * robot_scale(robot)
+    verts = mesh.triangles.reshape(-1, 3)
+    for p in (robot.base @ frames)[:, :3, 3]:
+        assert np.min(np.linalg.norm(verts - p, axis=1)) <= 3.0 * radius
+
+
+@pytest.mark.parametrize("k", [0, 1], ids=["branching", "arm7_fingers"])
+def test_trees_draw_every_named_frame(k):
+    robot = tree_robots()[k]
+    q = robot.random_q(seed=5)
+    fig, ax = new_axes()
+    viz.draw_robot(robot, q, ax, frames=True, frame_scale=0.05)
+    img, mask = arm_mask(fig, ax)
+    assert 0.01 < mask.mean() < 0.6
+    texts = [t.get_text() for t in ax.texts]
+    for name in robot.frames:  # every frame labelled by its name (some share a label)
+        assert any(name in t.split(", ") for t in texts), name
+    segs = [
+        a for a in ax.collections if a.get_gid() == "armlab-frames" and hasattr(a, "_segments3d")
+    ][0]._segments3d
+    assert len(segs) == 3 * len(robot.frames)
+    world = robot.base @ robot.fk_all(q)
+    for i in range(len(robot.frames)):
+        np.testing.assert_allclose(segs[3 * i][0], world[i, :3, 3], atol=1e-12)
+    # only some frames, by name
+    fig2, ax2 = new_axes()
+    chosen = [robot.tool_name, robot.extra_frames[0].name]
+    viz.draw_robot(robot, q, ax2, frames=chosen, legend=False)
+    assert sorted(t.get_text() for t in ax2.texts) == sorted(chosen)
+    with pytest.raises(ArgumentError, match="unknown frame 'nope'"):
+        viz.plot_frames(robot, q, ax2, which=["nope"])
+    fig3 = Figure(figsize=(4, 3))
+    FigureCanvasAgg(fig3)
+    viz.draw_robot_side(robot, q, fig3.add_subplot())
+    render(fig3)
+
+
+def test_tree_colours_are_per_body():
+    robot = tree_robots()[1]
+    from armlab.viz.style import link_colors
+
+    rgb = link_colors(robot, {"right_finger": "red", "base": "black"})
+    assert len(rgb) == robot.nb + 1 and tuple(rgb[-1]) == (1.0, 0.0, 0.0)
+    with pytest.raises(ArgumentError, match=f"expected {robot.nb} colours"):
+        link_colors(robot, ["red"] * robot.n)

@@ -181,10 +181,10 @@ def animation_figure(robot: Any) -> tuple[Figure, Any, list[Any]]:
     header = fig.text(0.03, top, "", fontsize=12, fontweight="bold", va="top", family="monospace")
     fig.text(0.97, top, robot.name, fontsize=9, color="0.35", ha="right", va="top")
     texts = [header]
-    for i in range(robot.n):
+    for i, joint in enumerate(robot.tree.independent):  # coordinate i moves link joint + 1
         r, c = divmod(i, _COLUMNS)
         y = top - (1.25 + r) * _LINE / height
-        color = PALETTE[i % len(PALETTE)]
+        color = PALETTE[joint % len(PALETTE)]
         texts.append(
             fig.text(0.03 + 0.32 * c, y, "", fontsize=9, va="top", family="monospace", color=color)
         )
@@ -198,7 +198,7 @@ def animate(
     *,
     fps: float = 25,
     speed: float = 1.0,
-    frames: bool = False,
+    frames: Any = False,
     dpi: float = 100,
     every: int | None = None,
 ) -> Path:
@@ -216,7 +216,8 @@ def animate(
         fps: frames per second of playback.
         speed: simulated seconds per second of playback (0.5 is slow motion); the frames sample the
             run at ``fps / speed`` per simulated second (see :func:`frame_times`).
-        frames: overlay the DH frames 0..n and P (``draw_robot(frames=True)``).
+        frames: overlay the frames (``draw_robot(frames=...)``): True for every frame of
+            ``robot.frames`` (the DH frames 0..n, P and the named frames), or the names to draw.
         dpi: pixels per inch; the figure is 6.4 in wide (640 pixels at 100 dpi).
         every: instead of resampling in time, show every ``every``-th sample of the trajectory.
 

@@ -25,6 +25,9 @@ __all__ = [
     "drawn_shape",
     "stick_shapes",
     "coincident_groups",
+    "parent_frames",
+    "frame_labels",
+    "frame_bodies",
 ]
 
 
@@ -34,7 +37,8 @@ class RobotMesh(NamedTuple):
     Attributes:
         triangles: (M, 3, 3) m, vertex positions (world frame, or frame 0), counter-clockwise seen
             from outside (outward normals).
-        link: (M,) int, the body each triangle belongs to: 0 the base (frame 0), i = 1..n link i.
+        link: (M,) int, the body each triangle belongs to: 0 the base (frame 0), i = 1..nb link i
+            (``robot.links[i - 1]``, one per moving joint).
         stick: (M,) bool, True for triangles of the stick figure drawn for links without shapes.
         material: (M,) object, the material name of the shape (None for sticks and unnamed
             materials).
@@ -131,23 +135,49 @@ def _rigid(t: np.ndarray) -> np.ndarray:
 # stick figures
 
 
+def parent_frames(robot: Any) -> list[int]:
+    """(nb,) the frame index (in ``robot.fk_all`` order: 0 the base, i link i) of the body each
+    moving joint hangs from: ``robot.parents[i] + 1``."""
+    return [int(p) + 1 for p in robot.parents]
+
+
+def frame_bodies(robot: Any) -> list[int]:
+    """(F,) the body (0 the base, i link i) each frame of ``robot.frames`` is fixed to: the base,
+    each link its own, the tool its ``tool_link``, the extra frames their parent link."""
+    body = {name: i for i, name in enumerate((robot.base_name, *robot.link_names))}
+    out = list(range(robot.nb + 1)) + [body[robot.tool_link]]
+    return out + [body[f.parent] for f in robot.extra_frames]
+
+
+def frame_labels(robot: Any) -> list[str]:
+    """The label of each frame of ``robot.frames``: for a DH chain the numbers 0..n and "P" (the
+    tool), else the frame names; extra named frames (``robot.extra_frames``) by their names."""
+    if robot.dh is not None:
+        head = [str(i) for i in range(robot.nb + 1)] + ["P"]
+    else:
+        head = list(robot.frames[: robot.nb + 2])
+    return head + [f.name for f in robot.extra_frames]
+
+
 def _body_polylines(robot: Any, q: np.ndarray, frames: np.ndarray) -> dict[int, list[list]]:
-    """Polylines of each body (0..n) through the frame origins and the DH "elbows", so that the
+    """Polylines of each body (0..nb) through the frame origins and the DH "elbows", so that the
     sticks follow the common normals; the stroke of a prismatic joint (along its axis) belongs to
-    the link it moves."""
-    n = robot.n
+    the link it moves. In a tree (or a general chain) each link is drawn from its parent's frame
+    through its joint frame to its own frame, and from its frame to the tool and to each named frame
+    fixed to it."""
+    n = robot.nb
     o = frames[:, :3, 3]
     z = frames[:, :3, 2]
 
     def d_now(j: int) -> float:  # d_j of row j (1-based) at this q
         row = robot.joints[j - 1].dh
-        if robot.joint_types[j - 1] == "prismatic":
+        if robot.joints[j - 1].type == "prismatic":
             return float(q[j - 1] + row.offset)
         return float(row.d)
 
     pieces: dict[int, list[list[np.ndarray]]] = {i: [] for i in range(n + 1)}
-    prismatic = [None] + [t == "prismatic" for t in robot.joint_types]
-    if robot.convention == "modified":
+    prismatic = [None] + [j.type == "prismatic" for j in robot.joints]
+    if robot.dh is not None and robot.convention == "modified":  # a DH chain
         elbow = {j: o[j] - d_now(j) * z[j] for j in range(1, n + 1)}  # o_{j-1} + a_{j-1} x_{j-1}
         for j in range(1, n + 1):
             if prismatic[j]:
@@ -155,16 +185,17 @@ def _body_polylines(robot: Any, q: np.ndarray, frames: np.ndarray) -> dict[int, 
                 pieces[j].append([elbow[j], o[j]])
             else:
                 pieces[j - 1].append([o[j - 1], elbow[j], o[j]])
-    elif robot.convention == "standard":
+    elif robot.dh is not None:  # standard DH
         elbow = {j: o[j - 1] + d_now(j) * z[j - 1] for j in range(1, n + 1)}
         for j in range(1, n + 1):
             pieces[j].append([o[j - 1], elbow[j], o[j]])
-    else:  # general chain: through each joint frame's origin (fixed in the parent link)
-        jo = {j: (frames[j - 1] @ robot.joints[j - 1].pre)[:3, 3] for j in range(1, n + 1)}
-        for j in range(1, n + 1):
-            pieces[j - 1].append([o[j - 1], jo[j]])
-            pieces[j].append([jo[j], o[j]])
-    pieces[n].append([o[n], o[n + 1]])
+    else:  # general: through each joint frame's origin (fixed in the parent link)
+        for j, p in enumerate(parent_frames(robot), start=1):
+            jo = (frames[p] @ robot.joints[j - 1].pre)[:3, 3]
+            pieces[p].append([o[p], jo])
+            pieces[j].append([jo, o[j]])
+    for k, body in enumerate(frame_bodies(robot)[n + 1 :], start=n + 1):  # tool, named frames
+        pieces[body].append([o[body], o[k]])
     return pieces
 
 
@@ -184,13 +215,14 @@ def _polyline_shapes(pts: list[np.ndarray], r: float, scale: float) -> list[_des
 
 
 def stick_shapes(robot: Any, q: np.ndarray, frames: np.ndarray) -> dict[int, list]:
-    """Cylinders (and joint markers) for the bodies without shapes, in frame 0: body -> shapes.
+    """Cylinders (and joint markers) for the bodies without shapes, in frame 0: body (0 the base,
+    i = 1..nb link i) -> shapes.
 
     Args:
         robot: an :class:`armlab.Robot`; q: (n,) joint values (m, rad).
-        frames: (n + 2, 4, 4) ``robot.fk_all(q)``, frame 0.
+        frames: (F, 4, 4) ``robot.fk_all(q)`` (every frame of ``robot.frames``), frame 0.
     """
-    n = robot.n
+    n = robot.nb
     scale = robot_scale(robot)
     radius = 0.02 * scale
     out: dict[int, list] = {i: [] for i in range(n + 1)}
@@ -198,20 +230,20 @@ def stick_shapes(robot: Any, q: np.ndarray, frames: np.ndarray) -> dict[int, lis
         r = radius * (1.25 if body == 0 else 1.0)
         for pts in plist:
             out[body] += _polyline_shapes(pts, r, scale)
-    # joint markers at each joint frame (frames[j-1] @ pre_j: the joint moves about or along its z
-    # axis): a drum on a revolute axis (the moving link's colour), a guide block on a prismatic one
-    # (fixed to the parent link; the stroke slides through it)
-    for j in range(1, n + 1):
+    # joint markers at each joint frame (frames[parent] @ pre_j: the joint moves about or along its
+    # z axis): a drum on a revolute axis (the moving link's colour), a guide block on a prismatic
+    # one (fixed to the parent link; the stroke slides through it)
+    for j, p in enumerate(parent_frames(robot), start=1):
         joint = robot.joints[j - 1]
-        jt = _rigid(frames[j - 1] @ joint.pre)
+        jt = _rigid(frames[p] @ joint.pre)
         if joint.type == "revolute":
             drum = {"radius": 1.7 * radius, "length": 4.5 * radius}
             out[j].append(drawn_shape("cylinder", drum, jt))
         else:
             guide = {"size": (3.4 * radius, 3.4 * radius, 3.0 * radius)}
-            out[j - 1].append(drawn_shape("box", guide, jt))
+            out[p].append(drawn_shape("box", guide, jt))
     tool_point = drawn_shape("sphere", {"radius": 1.2 * radius}, _pose_at(frames[n + 1, :3, 3]))
-    out[n].append(tool_point)
+    out[frame_bodies(robot)[n + 1]].append(tool_point)
     return out
 
 
@@ -295,7 +327,8 @@ def robot_mesh(
 ) -> RobotMesh:
     """The triangles of the robot's geometry at ``q``.
 
-    Every shape of link i (``robot.links[i - 1].shapes``, posed in link frame i) is meshed with
+    Every shape of link i = 1..nb (``robot.links[i - 1].shapes``, posed in link frame i; every moving
+    joint of a tree has one, mimic joints included) is meshed with
     :func:`armlab.model.design.shape_mesh` and placed by ``robot.fk_all(q)[i]``; the base shapes
     (``robot.base_shapes``) are in frame 0. Links without shapes (and the base, if it has none) are
     drawn as sticks: cylinders through the frame origins and the DH elbows, a drum on each revolute
@@ -317,11 +350,11 @@ def robot_mesh(
     if q.ndim != 1:
         raise ArgumentError(f"q: expected one configuration ({robot.n},), got shape {q.shape}")
     _arrays.check_finite(q, "q")
-    frames = np.asarray(robot.fk_all(q))  # (n + 2, 4, 4): 0..n and P, in frame 0
+    frames = np.asarray(robot.fk_all(q))  # (F, 4, 4): every frame, in frame 0
     to_out = robot.base if world else np.eye(4)
     parts = _Parts(to_out, segments)
     sticks_of = None
-    for body in range(robot.n + 1):
+    for body in range(robot.nb + 1):
         shapes = robot.base_shapes if body == 0 else robot.links[body - 1].shapes
         if (not shapes) if sticks is None else sticks:
             if sticks_of is None:

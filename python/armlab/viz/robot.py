@@ -38,7 +38,14 @@ from armlab.viz.faces import (
     split_at,
     subdivide,
 )
-from armlab.viz.mesh import RobotMesh, coincident_groups, robot_mesh, robot_scale, transform_points
+from armlab.viz.mesh import (
+    RobotMesh,
+    coincident_groups,
+    frame_labels,
+    robot_mesh,
+    robot_scale,
+    transform_points,
+)
 from armlab.viz.style import (
     AXIS_COLORS,
     DEFAULT_VIEW,
@@ -56,7 +63,15 @@ from armlab.viz.style import (
     view_vector,
 )
 
-__all__ = ["draw_robot", "plot_frames", "draw_robot_side", "save_robot_figure", "describe_q"]
+__all__ = [
+    "draw_robot",
+    "plot_frames",
+    "draw_robot_side",
+    "save_robot_figure",
+    "describe_q",
+    "frame_labels",
+    "frame_indices",
+]
 
 
 # ----------------------------------------------------------------------------------------------------
@@ -204,7 +219,7 @@ def draw_robot(
     q: Any,
     ax: Any = None,
     *,
-    frames: bool = False,
+    frames: Any = False,
     frame_scale: float = 0.1,
     alpha: float = 1.0,
     colors: Any = None,
@@ -221,7 +236,8 @@ def draw_robot(
     """Draws the arm at ``q`` in 3D from its design geometry and returns the Axes.
 
     Every link's shapes are meshed (:func:`~armlab.viz.mesh.robot_mesh`), placed by
-    ``robot.fk_all(q)`` (link frame i is ``fk_all(q)[i]``; the base shapes are in frame 0) and drawn
+    ``robot.fk_all(q)`` (link frame i is ``fk_all(q)[i]``, i = 1..nb, one per moving joint of a tree,
+    mimic joints included; the base shapes are in frame 0) and drawn
     as flat faces shaded by a light (Blinn-Phong, :func:`~armlab.viz.style.shade`), one colour per
     link. Links without shapes are drawn as sticks, so every DH robot draws. Axes are scaled equally
     (1 m is as long on x, y and z), labelled in metres.
@@ -230,11 +246,11 @@ def draw_robot(
         robot: an :class:`armlab.Robot`.
         q: (n,) joint values, SI (m for prismatic joints, rad for revolute ones).
         ax: a 3D Axes to draw into; None creates a new figure with pyplot (so it shows in notebooks).
-        frames: overlay the frames 0..n and P (:func:`plot_frames`), the convention named in the legend.
+        frames: overlay frames (:func:`plot_frames`): True for all ``robot.frames``, or names.
         frame_scale: length of the frame axes, m.
         alpha: opacity of the arm's faces (e.g. 0.35 to see the frames through it).
-        colors: None (the default palette), n colours for links 1..n, or a mapping with keys
-            ``"base"``, a link index 1..n or a link name.
+        colors: None (the default palette), nb colours for links 1..nb, or a mapping with keys
+            ``"base"``, a link index 1..nb or a link name.
         world: world coordinates (``robot.base`` places frame 0; the floor is z = 0) or frame 0.
         view: ``(elevation, azimuth)`` in degrees of the camera; None keeps the Axes' view.
         light: (3,) direction towards the light in the plot's coordinates; default above and to the
@@ -271,8 +287,9 @@ def draw_robot(
         rgb = face_colors(mesh, rgb_of, materials)
         lv = default_light(ax.elev, ax.azim) if light is None else np.asarray(light, float)
         _add_arm_faces(ax, mesh, rgb, lv, alpha, max_edge, floor_z, float(np.max(hi - lo)))
-    if frames:
-        plot_frames(robot, q, ax, scale=frame_scale, world=world, legend=legend)
+    if frames is not False and frames is not None:
+        which = None if frames is True else frames  # True: every frame
+        plot_frames(robot, q, ax, scale=frame_scale, world=world, legend=legend, which=which)
     if legend:
         _link_legend(ax, robot, mesh, rgb_of)
     update_bounds(ax, lo, hi, floor_z)
@@ -298,19 +315,42 @@ def _draw_triads(ax: Any, ts: np.ndarray, scale: float, linewidth: float) -> Non
     dots.set_gid("armlab-frames")
 
 
-def _label_frames(ax: Any, robot: Any, ts: np.ndarray, scale: float) -> None:
-    """The frame numbers 0..n and P beside their origins, frames at one origin sharing a label."""
-    names = [str(i) for i in range(robot.n + 1)] + ["P"]
-    o = ts[:, :3, 3]
+def frame_indices(robot: Any, which: Any) -> list[int]:
+    """The indices into ``robot.frames`` (``fk_all`` order) of ``which``: None (every frame), or
+    frame names and indices; :class:`ArgumentError` naming an unknown one."""
+    if which is None:
+        return list(range(len(robot.frames)))
+    items = [which] if isinstance(which, (str, int, np.integer)) else list(which)
+    out = []
+    for w in items:
+        if isinstance(w, (int, np.integer)) and -len(robot.frames) <= w < len(robot.frames):
+            out.append(int(w) % len(robot.frames))
+        elif isinstance(w, str) and w in robot.frames:
+            out.append(robot.frames.index(w))
+        else:
+            raise ArgumentError(
+                f"which: unknown frame {w!r}; expected an index or one of {list(robot.frames)}"
+            )
+    return out
+
+
+def _label_frames(
+    ax: Any, robot: Any, ts: np.ndarray, scale: float, shown: list[int] | None = None
+) -> None:
+    """The labels of the frames ``shown`` (indices, default all) beside their origins (0..n and P
+    for a DH chain, names otherwise), frames at one origin sharing a label."""
+    shown = list(range(len(ts))) if shown is None else shown
+    names = frame_labels(robot)
+    o = ts[shown, :3, 3]
     tol = 1e-6 * max(robot_scale(robot), 1.0)
     for g in coincident_groups([o], tol):
-        t = ts[g[0]]
+        t = ts[shown[g[0]]]
         away = -(t[:3, 0] + t[:3, 1]) - 0.3 * t[:3, 2]
         away /= max(np.linalg.norm(away), 1e-12)
         p = o[g[0]] + 0.45 * scale * away
         txt = ax.text(
             *p,
-            ", ".join(names[i] for i in g),
+            ", ".join(names[shown[i]] for i in g),
             fontsize=9,
             fontweight="bold",
             color="#111111",
@@ -325,7 +365,10 @@ def _label_frames(ax: Any, robot: Any, ts: np.ndarray, scale: float) -> None:
 def _frames_legend(ax: Any, robot: Any) -> None:
     """A legend of the axis colours, titled with the DH convention (upper right)."""
     conv = robot.convention
-    title = f"DH frames ({conv} convention)" if conv != "general" else "joint frames (general)"
+    if robot.dh is not None:
+        title = f"DH frames ({conv} convention)"
+    else:
+        title = "frames (tree)" if robot.is_tree else "joint frames (general)"
     handles = [
         Line2D([], [], color=c, linewidth=2.2, label=f"{a} axis")
         for a, c in zip("xyz", AXIS_COLORS)
@@ -343,30 +386,35 @@ def plot_frames(
     labels: bool = True,
     legend: bool = True,
     linewidth: float = 2.2,
+    which: Any = None,
 ) -> Any:
-    """Draws the frames 0..n and the tool frame P of ``robot.fk_all(q)`` as triads (x red, y green,
-    z blue, each ``scale`` m long), labelled 0..n and P (frames at one origin share a label, e.g.
-    "1, 2"), with the DH convention (``robot.convention``) named in the legend. Returns the Axes.
+    """Draws the frames of ``robot.fk_all(q)`` (every frame of ``robot.frames``: the base, the link
+    frames, the tool frame P and the extra named frames) as triads (x red, y green, z blue, each
+    ``scale`` m long), labelled (0..n and P for a DH chain, the frame names otherwise; frames at one
+    origin share a label, e.g. "1, 2"), with the DH convention (``robot.convention``) named in the
+    legend. Returns the Axes.
 
     Args:
         robot: an :class:`armlab.Robot`; q: (n,) joint values (m, rad).
         ax: a 3D Axes (None: a new pyplot figure).
         scale: m, length of each axis.
         world: world coordinates (``robot.base @ T_0_i``) or frame 0.
-        labels: write the frame numbers.
+        labels: write the frame labels.
         legend: add a legend "DH frames (modified): x, y, z".
         linewidth: points.
+        which: the frames to draw: None (all), or frame names and indices into ``robot.frames``.
     """
     if ax is None:
         ax = _pyplot_3d_axes()
         style_3d(ax)
     q = np.array(_arrays.joint_array(q, robot.n), dtype=float)
+    shown = frame_indices(robot, which)
     ts = np.asarray(robot.fk_all(q))
     if world:
         ts = robot.base @ ts
-    _draw_triads(ax, ts, scale, linewidth)
+    _draw_triads(ax, ts[shown], scale, linewidth)
     if labels:
-        _label_frames(ax, robot, ts, scale)
+        _label_frames(ax, robot, ts, scale, shown)
     if legend:
         _frames_legend(ax, robot)
     return ax

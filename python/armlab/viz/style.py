@@ -72,11 +72,12 @@ FIGURE_SUFFIXES = (".png", ".svg", ".pdf")
 
 
 def link_colors(robot: Any, colors: Any) -> list[np.ndarray]:
-    """RGB (3,) in [0, 1] of the base (index 0) and links 1..n from ``colors``: None (the palette),
-    a sequence of n colours (links 1..n), or a mapping with keys "base", a link index 1..n or a link
-    name."""
+    """RGB (3,) in [0, 1] of the base (index 0) and links 1..nb (one per moving joint, mimic joints
+    included) from ``colors``: None (the palette), a sequence of nb colours (links 1..nb), or a
+    mapping with keys "base", a link index 1..nb or a link name."""
+    nb = robot.nb
     out = [np.array(mcolors.to_rgb(BASE_COLOR))]
-    out += [np.array(mcolors.to_rgb(PALETTE[i % len(PALETTE)])) for i in range(robot.n)]
+    out += [np.array(mcolors.to_rgb(PALETTE[i % len(PALETTE)])) for i in range(nb)]
     if colors is None:
         return out
     if isinstance(colors, Mapping):
@@ -84,9 +85,9 @@ def link_colors(robot: Any, colors: Any) -> list[np.ndarray]:
             out[_body_index(robot, key)] = np.array(mcolors.to_rgb(c))
         return out
     seq = list(colors) if not isinstance(colors, str) else [colors]
-    if len(seq) != robot.n:
+    if len(seq) != nb:
         raise ArgumentError(
-            f"colors: expected {robot.n} colours (links 1..{robot.n}) or a mapping, got {len(seq)}"
+            f"colors: expected {nb} colours (links 1..{nb}) or a mapping, got {len(seq)}"
         )
     for i, c in enumerate(seq):
         out[i + 1] = np.array(mcolors.to_rgb(c))
@@ -96,14 +97,16 @@ def link_colors(robot: Any, colors: Any) -> list[np.ndarray]:
 def _body_index(robot: Any, key: Any) -> int:
     """The body (0 the base, i link i) a key of a colour mapping names."""
     names = {link.name: i + 1 for i, link in enumerate(robot.links)}
-    if key == "base":
+    names.update({name: i + 1 for i, name in enumerate(robot.link_names)})
+    if key == "base" or key == robot.base_name:
         return 0
-    if isinstance(key, (int, np.integer)) and 0 <= key <= robot.n:
+    if isinstance(key, (int, np.integer)) and 0 <= key <= robot.nb:
         return int(key)
     if key in names:
         return names[key]
     raise ArgumentError(
-        f"colors: unknown key {key!r}; expected 'base', 1..{robot.n} or a link name {sorted(names)}"
+        f"colors: unknown key {key!r}; expected 'base', 1..{robot.nb} or a link name "
+        f"{sorted(names)}"
     )
 
 
@@ -120,7 +123,7 @@ def face_colors(mesh: Any, rgb_of: list[np.ndarray], materials: bool = True) -> 
 
 
 def body_names(robot: Any) -> list[str]:
-    """The names of the base and links 1..n for legends ("link i" for an unnamed link)."""
+    """The names of the base and links 1..nb for legends ("link i" for an unnamed link)."""
     names = ["base"]
     for i, link in enumerate(robot.links):
         names.append(link.name or f"link {i + 1}")
