@@ -249,6 +249,50 @@ def test_frames_shown_and_hidden(prrr_view):
     assert not any(f.visible for f in v.scene.frames) and v.scene.tool_frame.visible
 
 
+@pytest.mark.parametrize("k", [0, 1], ids=["branching", "arm7_fingers"])
+def test_tree_scene_has_every_body_and_frame(viewer_mod, k):
+    from armlab.viewer.controls import joint_value
+    from test_tree_export import arm_with_fingers, branching_tree
+
+    robot = [branching_tree, arm_with_fingers][k]()
+    v = viewer_mod.view(robot, port=0, block=False)
+    try:
+        # one node per body (the base and every moving joint's link) and one per frame
+        assert len(v.scene.bodies) == robot.nb + 1
+        assert list(v.scene.frame_nodes) == list(robot.frames)
+        assert list(v.controls.frame_boxes) == list(robot.frames)
+        # a slider per independent coordinate; the mimic joints follow
+        assert len(v.sliders) == robot.n
+        assert [s.label.split(" (")[0] for s in v.sliders] == list(robot.joint_names)
+        q = robot.random_q(seed=3)
+        v.set_q(q)
+        frames = robot.fk_all(q)
+        for i, node in enumerate(v.scene.frame_nodes.values()):
+            np.testing.assert_allclose(node.position, frames[i, :3, 3], atol=1e-12)
+        for b, node in enumerate(v.scene.bodies):
+            np.testing.assert_allclose(node.position, frames[b, :3, 3], atol=1e-12)
+        # moving a slider moves its joint and the joints that mimic it
+        i = len(v.sliders) - 1
+        v.sliders[i].value = v.sliders[i].min
+        assert v.q[i] == pytest.approx(joint_value(robot.joint_types[i], v.sliders[i].min))
+        frames = robot.fk_all(v.q)
+        for b, node in enumerate(v.scene.bodies):
+            np.testing.assert_allclose(node.position, frames[b, :3, 3], atol=1e-12)
+        # each frame on its own: the named frames start hidden, the tool shown
+        nodes, boxes = v.scene.frame_nodes, v.controls.frame_boxes
+        named = robot.extra_frames[0].name
+        assert not nodes[named].visible and nodes[robot.tool_name].visible
+        boxes[named].value = True
+        assert nodes[named].visible and not nodes[robot.frames[1]].visible
+        v.show_frames(dh=True, tool=False)  # the group boxes set the frames' own boxes
+        assert all(nodes[name].visible for name in robot.frames[: robot.nb + 1])
+        assert not nodes[robot.tool_name].visible and nodes[named].visible
+        boxes[robot.frames[1]].value = False
+        assert not nodes[robot.frames[1]].visible and nodes[robot.frames[2]].visible
+    finally:
+        v.close()
+
+
 def test_non_loopback_host_warns(viewer_mod, monkeypatch):
     # the warning is given before anything binds; the server itself is not started here
     made = []

@@ -19,7 +19,9 @@ The arm is drawn from its design geometry (each link's shapes, meshed by
   target turns red and the readout gives the residual per axis and the reason.
 - **Trajectory**: play, pause and scrub a simulated :class:`armlab.Trajectory`, or simulate a PD step
   to a named pose with the model's gains.
-- **Display**: the DH frames 0..n, the tool frame P, the geometry, translucency, the floor grid.
+- **Display**: the DH (link) frames 0..n, the tool frame P, every frame of ``robot.frames`` on its
+  own (the folder "Frames"), the geometry, translucency, the floor grid. A tree shows every body;
+  the sliders are its independent coordinates (``robot.n``), and mimic joints follow theirs.
 
 The server binds 127.0.0.1 (this machine only) unless another address is asked for; a non-loopback
 address makes the viewer reachable from the network and prints a warning. This package imports viser,

@@ -89,7 +89,7 @@ class Viewer:
         q0 = robot.pose("home") if q is None and "home" in robot.poses else q
         self._q = np.zeros(robot.n) if q0 is None else self._check_q(q0)
         scale = float(_vmesh.robot_scale(robot))
-        palette = [rgb255(_style.PALETTE[i % len(_style.PALETTE)]) for i in range(robot.n)]
+        palette = [rgb255(_style.PALETTE[i % len(_style.PALETTE)]) for i in range(robot.nb)]
         self._ik_result: Any = None
         self._ik_index = 0
         self._target = np.asarray(robot.fk(self._q), dtype=float).copy()

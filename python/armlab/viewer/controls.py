@@ -1,6 +1,7 @@
-"""The viewer's control panel (viser GUI): a slider per joint and the named poses, the IK target's task,
-buttons and readout, trajectory playback, and what is shown. :class:`Controls` builds the widgets and
-holds their handles; the viewer connects their callbacks. :func:`ik_readout` writes the IK readout.
+"""The viewer's control panel (viser GUI): a slider per independent joint and the named poses, the IK
+target's task, buttons and readout, trajectory playback, and what is shown (every frame on its own).
+:class:`Controls` builds the widgets and holds their handles; the viewer connects their callbacks.
+:func:`ik_readout` writes the IK readout.
 
 Sliders and readouts show metres for prismatic joints and degrees for revolute ones (display units);
 :func:`slider_value` and :func:`joint_value` convert from and to SI (m, rad).
@@ -144,11 +145,13 @@ def ik_readout(robot: Any, res: Any, index: int = 0) -> tuple[str, str]:
 
 
 class Controls:
-    """The panel's widgets: ``sliders`` (one per joint, display units), ``poses`` (None without named
+    """The panel's widgets: ``sliders`` (one per independent coordinate, ``robot.n`` of them, display
+    units; mimic joints follow their coordinate), ``poses`` (None without named
     poses), ``tool_md``; ``task``, ``follow``, ``to_tool``, ``next_solution``, ``readout``;
     ``play``, ``time_slider``, ``speed``, ``loop``, ``traj_md``, ``sim_pose`` and ``sim_button``
     (None when the model cannot simulate a PD step); ``show_frames``, ``show_tool``,
-    ``show_geometry``, ``translucent``, ``show_floor``.
+    ``frame_boxes`` (frame name -> checkbox, one per frame of ``robot.frames``), ``show_geometry``,
+    ``translucent``, ``show_floor``.
 
     Args:
         gui: the server's :class:`viser.GuiApi`.
@@ -166,10 +169,11 @@ class Controls:
         )
         kinds = "".join("P" if t == "prismatic" else "R" for t in robot.joint_types)
         conv = robot.convention
-        gui.add_markdown(
-            f"**{html.escape(robot.name)}**: {robot.n} joints ({kinds}), "
-            + (f"{conv} DH" if conv != "general" else "general chain")
-        )
+        kind = f"{conv} DH" if robot.dh is not None else "general chain"
+        if robot.is_tree:
+            kind = f"a tree of {robot.nb} bodies"
+        more = f", {robot.nb - robot.n} mimic" if robot.nb > robot.n else ""
+        gui.add_markdown(f"**{html.escape(robot.name)}**: {robot.n} joints ({kinds}){more}, {kind}")
         with gui.add_folder("Joints"):
             self._add_joints(gui, q)
         with gui.add_folder("Target (IK)"):
@@ -249,31 +253,58 @@ class Controls:
             self.sim_button = gui.add_button("Simulate")
 
     def _add_display(self, gui: Any) -> None:
-        """What is shown: the DH frames, the tool frame, the geometry, translucency, the floor."""
+        """What is shown: the DH (link) frames, the tool frame, each frame on its own (the folder
+        "Frames", one checkbox per frame of ``robot.frames``), the geometry, translucency, the
+        floor. The first two set the checkboxes of their frames in the folder."""
         robot = self.robot
-        label = "DH frames" + (f" ({robot.convention})" if robot.dh is not None else "")
-        self.show_frames = gui.add_checkbox(label, False, hint="frames 0..n, x red y green z blue")
+        nb = robot.nb
+        label = "DH frames" if robot.dh is not None else "Link frames"
+        label += f" ({robot.convention})" if robot.dh is not None else ""
+        self.show_frames = gui.add_checkbox(
+            label, False, hint=f"frames 0..{nb}, x red y green z blue"
+        )
         self.show_tool = gui.add_checkbox("Tool frame P", True)
+        with gui.add_folder("Frames", expand_by_default=False):
+            self.frame_boxes = {
+                name: gui.add_checkbox(name, name == robot.tool_name, hint=f"frame {k}: {name}")
+                for k, name in enumerate(robot.frames)
+            }
         self.show_geometry = gui.add_checkbox("Geometry", True)
         self.translucent = gui.add_checkbox("Translucent links", False)
         self.show_floor = gui.add_checkbox("Floor grid", True)
+        links = [self.frame_boxes[name] for name in robot.frames[: nb + 1]]
+        self._follow(self.show_frames, links)
+        self._follow(self.show_tool, [self.frame_boxes[robot.tool_name]])
+
+    @staticmethod
+    def _follow(master: Any, boxes: list[Any]) -> None:
+        """Ticking or clearing ``master`` ticks or clears ``boxes``."""
+
+        def cb(_event: Any) -> None:
+            for box in boxes:
+                box.value = bool(master.value)
+
+        master.on_update(cb)
 
     def display_boxes(self) -> list[Any]:
-        """The checkboxes of what is shown."""
+        """The checkboxes of what is shown (the frames' folder included)."""
         return [
             self.show_frames,
             self.show_tool,
+            *self.frame_boxes.values(),
             self.show_geometry,
             self.translucent,
             self.show_floor,
         ]
 
-    def display(self) -> dict[str, bool]:
-        """What the checkboxes ask to show, as keywords of :meth:`Scene.set_display`."""
+    def display(self) -> dict[str, Any]:
+        """What the checkboxes ask to show, as keywords of :meth:`Scene.set_display` (``shown``:
+        frame name -> visible, from the folder "Frames")."""
         return {
             "frames": bool(self.show_frames.value),
             "tool": bool(self.show_tool.value),
             "geometry": bool(self.show_geometry.value),
             "translucent": bool(self.translucent.value),
             "floor": bool(self.show_floor.value),
+            "shown": {name: bool(box.value) for name, box in self.frame_boxes.items()},
         }

@@ -1,6 +1,6 @@
 """The viewer's 3D scene, built from the robot: the floor, each body's design shapes (sticks where a body
-has none), the DH frames and the tool frame with their labels, the IK target with its marker and miss
-line, and the first camera. :class:`Scene` holds the handles and moves them to a configuration.
+has none; every body of a tree), every frame (the DH or link frames, the tool frame and the named
+frames) with its label, the IK target with its marker and miss line, and the first camera. :class:`Scene` holds the handles and moves them to a configuration.
 
 Poses are (4, 4) transforms in frame 0 under the ``/arm`` node (which ``robot.base`` places in the
 world); lengths are metres; colours are RGB triples of 0..255; quaternions are (w, x, y, z).
@@ -9,7 +9,7 @@ world); lengths are metres; colours are RGB triples of 0..255; quaternions are (
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -154,10 +154,10 @@ def _add_mesh(scene: Any, name: str, shapes: list, rgb: tuple[int, int, int]) ->
 
 
 def _frame_groups(robot: Any, frames: np.ndarray, scale: float) -> list[list[int]]:
-    """The frames 0..n grouped by origins that coincide at the configuration of ``frames`` and at a
-    random one (so always): they share a label ("1, 2")."""
+    """The frames 0..nb (base and links) grouped by origins that coincide at the configuration of
+    ``frames`` and at a random one (so always): they share a label ("1, 2")."""
     other = np.asarray(robot.fk_all(robot.random_q(seed=7)))
-    origins = [frames[: robot.n + 1, :3, 3], other[: robot.n + 1, :3, 3]]
+    origins = [frames[: robot.nb + 1, :3, 3], other[: robot.nb + 1, :3, 3]]
     return _vmesh.coincident_groups(origins, 1e-9 * max(1.0, scale))
 
 
@@ -165,7 +165,7 @@ def _camera_box(robot: Any, world: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The box (3,), (3,) m of the arm's frames and geometry (world frames ``world``), from the
     floor up."""
     pts = [world[:, :3, 3]]
-    for b in range(robot.n + 1):
+    for b in range(robot.nb + 1):
         for sh in _body_shapes(robot, b):
             v, _f = _design.shape_mesh(sh, 8)
             pts.append(v @ world[b, :3, :3].T + world[b, :3, 3])
@@ -208,16 +208,19 @@ def _set_camera(server: Any, robot: Any, world: np.ndarray) -> None:
 
 
 class Scene:
-    """The scene's handles: ``grid`` (the floor), ``bodies`` (a frame node per body 0..n),
-    ``meshes`` (the design shapes), ``stick_bodies`` (the bodies drawn as sticks) and
-    ``stick_meshes``, ``frames`` (DH frames 0..n) and ``tool_frame``, ``labels`` and ``tool_label``,
-    and the IK ``target`` (transform controls in frame 0), its ``marker`` and the ``miss`` line.
+    """The scene's handles: ``grid`` (the floor), ``bodies`` (a frame node per body 0..nb: the base
+    and one per moving joint of the tree, mimic joints included), ``meshes`` (the design shapes),
+    ``stick_bodies`` (the bodies drawn as sticks) and ``stick_meshes``; ``frames`` (the base and
+    link frames 0..nb), ``tool_frame`` and ``named_frames`` (the extra named frames), all of them by
+    name in ``frame_nodes`` (one node per frame of ``robot.frames``); ``labels`` (of the frames
+    0..nb, shared where origins coincide), ``tool_label`` and ``named_labels``; the IK ``target``
+    (transform controls in frame 0), its ``marker`` and the ``miss`` line.
 
     Args:
         server: the :class:`viser.ViserServer`.
         robot: an :class:`armlab.Robot`; q: (n,) the first configuration (m, rad).
         scale: m, the arm's size (:func:`armlab.viz.mesh.robot_scale`).
-        palette: RGB 0..255 of links 1..n.
+        palette: RGB 0..255 of links 1..nb.
     """
 
     def __init__(
@@ -251,7 +254,7 @@ class Scene:
         (sent by :meth:`show`), and a pedestal from the floor up to frame 0 as in the pictures."""
         robot = self.robot
         self.bodies, self.meshes, self.stick_bodies = [], [], []
-        for b in range(robot.n + 1):
+        for b in range(robot.nb + 1):
             self.bodies.append(scene.add_frame(f"/arm/body{b}", show_axes=False))
             if not _body_shapes(robot, b):
                 self.stick_bodies.append(b)
@@ -267,36 +270,47 @@ class Scene:
             self.meshes.append(scene.add_mesh_simple("/pedestal", v, f, color=self.base_rgb))
 
     def _add_frames(self, scene: Any, frames: np.ndarray) -> None:
-        """The DH frames 0..n (hidden) and the tool frame P (x red, y green, z blue), labelled."""
+        """Every frame of ``robot.frames``: the base and link frames 0..nb (hidden), the tool frame
+        P (x red, y green, z blue) and the extra named frames (hidden), labelled (0..n and P for a
+        DH chain, the frame names otherwise)."""
+        robot = self.robot
         axis_len = 0.09 * self.scale
         radius = 0.035 * axis_len
-        self.frames = [
-            scene.add_frame(
-                f"/arm/frames/F{i}",
-                axes_length=axis_len,
-                axes_radius=radius,
-                origin_radius=1.8 * radius,
-                visible=False,
+        names = _vmesh.frame_labels(robot)
+
+        def node(path: str, visible: bool, k: float = 1.0, **kw: Any) -> Any:
+            return scene.add_frame(
+                path,
+                axes_length=k * axis_len,
+                axes_radius=k * radius,
+                origin_radius=1.8 * k * radius,
+                visible=visible,
+                **kw,
             )
-            for i in range(self.robot.n + 1)
+
+        self.frames = [node(f"/arm/frames/F{i}", False) for i in range(robot.nb + 1)]
+        self.tool_frame = node("/arm/frames/P", True, 1.25, origin_color=(30, 30, 30))
+        self.named_frames = [
+            node(f"/arm/frames/N{k}", False, 0.8) for k in range(len(robot.extra_frames))
         ]
-        self.tool_frame = scene.add_frame(
-            "/arm/frames/P",
-            axes_length=1.3 * axis_len,
-            axes_radius=1.1 * radius,
-            origin_radius=2.2 * radius,
-            origin_color=(30, 30, 30),
-            visible=True,
+        self.frame_nodes = dict(
+            zip(robot.frames, [*self.frames, self.tool_frame, *self.named_frames])
         )
-        self.label_groups = _frame_groups(self.robot, frames, self.scale)
+        self.label_groups = _frame_groups(robot, frames, self.scale)
         label = {"font_screen_scale": 0.9, "anchor": "bottom-left"}
         self.labels = [
             scene.add_label(
-                f"/arm/frames/L{g[0]}", ", ".join(str(i) for i in g), visible=False, **label
+                f"/arm/frames/L{g[0]}", ", ".join(names[i] for i in g), visible=False, **label
             )
             for g in self.label_groups
         ]
-        self.tool_label = scene.add_label("/arm/frames/LP", "P", visible=True, **label)
+        self.tool_label = scene.add_label(
+            "/arm/frames/LP", names[robot.nb + 1], visible=True, **label
+        )
+        self.named_labels = [
+            scene.add_label(f"/arm/frames/LN{k}", names[robot.nb + 2 + k], visible=False, **label)
+            for k in range(len(robot.extra_frames))
+        ]
 
     def _add_target(self, scene: Any) -> None:
         """The IK target: transform controls in frame 0, a marker, and the miss line."""
@@ -336,9 +350,13 @@ class Scene:
         off = 0.012 * self.scale
         for g, lab in zip(self.label_groups, self.labels):
             lab.position = frames[g[0], :3, 3] + off
-        tool = frames[-1]
+        nb = self.robot.nb
+        tool = frames[nb + 1]
         _place(self.tool_frame, tool)
         self.tool_label.position = tool[:3, 3] + off
+        for k, (f, lab) in enumerate(zip(self.named_frames, self.named_labels)):
+            _place(f, frames[nb + 2 + k])
+            lab.position = frames[nb + 2 + k, :3, 3] + off
         self._show_sticks(q, frames)
         return tool
 
@@ -380,14 +398,31 @@ class Scene:
         self.miss.visible = True
 
     def set_display(
-        self, *, frames: bool, tool: bool, geometry: bool, translucent: bool, floor: bool
+        self,
+        *,
+        frames: bool,
+        tool: bool,
+        geometry: bool,
+        translucent: bool,
+        floor: bool,
+        shown: Mapping[str, bool] | None = None,
     ) -> None:
-        """Shows or hides the DH frames, the tool frame, the geometry (translucent or not) and the
-        floor grid."""
-        for f in [*self.frames, *self.labels]:
-            f.visible = frames
-        self.tool_frame.visible = tool
-        self.tool_label.visible = tool
+        """Shows or hides the frames, the geometry (translucent or not) and the floor grid.
+        ``shown``: frame name -> visible, for every frame of ``robot.frames`` it names (the others:
+        the base and link frames as ``frames``, the tool as ``tool``, the named frames hidden).
+        A shared label shows while one of its frames does."""
+        robot = self.robot
+        visible = {name: False for name in robot.frames}
+        visible.update({name: frames for name in robot.frames[: robot.nb + 1]})
+        visible[robot.tool_name] = tool
+        visible.update(shown or {})
+        for name, node in self.frame_nodes.items():
+            node.visible = bool(visible[name])
+        for g, lab in zip(self.label_groups, self.labels):
+            lab.visible = any(visible[robot.frames[i]] for i in g)
+        self.tool_label.visible = visible[robot.tool_name]
+        for f, lab in zip(robot.extra_frames, self.named_labels):
+            lab.visible = bool(visible[f.name])
         self.geometry, self.translucent = geometry, translucent
         for m in [*self.meshes, *self.stick_meshes.values()]:
             self._style_mesh(m)
