@@ -13,6 +13,7 @@ from typer.testing import CliRunner
 
 import armlab
 from armlab.cli import app
+from helpers.robot_data import PANDA, erd
 
 runner = CliRunner()
 
@@ -210,3 +211,23 @@ def test_print_json_writes_arrays_numpy_scalars_paths_and_non_finite_floats(caps
     out = capsys.readouterr().out
     assert json.loads(out) == {"a": [[0.0, 1.0, 2.0]], "n": 4, "p": "x/y", "x": math.inf}
     assert out.endswith("}\n") and '"x": Infinity' in out
+
+
+def test_info_of_a_tree_names_parents_mimic_joints_and_frames():
+    """The Panda as shipped (example-robot-data): 8 coordinates, 9 moving joints, finger 2 a mimic
+    of finger 1; the joints table says what each hangs from and what it mimics, every frame is
+    listed, and --json carries the same (n, nb, parents, mimic, frames)."""
+    path = str(erd(PANDA))
+    r = run("info", path)
+    assert r.exit_code == 0, r.output
+    assert "8 joints (RRRRRRRP), 9 moving (1 mimic), a tree" in r.output
+    assert "panda_finger_joint1" in r.output and "mimics" in r.output
+    assert "panda_hand" in r.output and "Other named frames" in r.output
+    r = run("info", path, "--json")
+    d = json.loads(r.output)
+    robot = armlab.load(path)
+    assert (d["n"], d["nb"]) == (8, 9)
+    assert d["frames"] == list(robot.frames)
+    finger2 = d["joints"][8]
+    assert finger2["mimic"] == {"joint": "panda_finger_joint1", "multiplier": 1.0, "offset": 0.0}
+    assert [j["parent"] for j in d["joints"]][7:] == ["panda_link7", "panda_link7"]

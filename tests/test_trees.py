@@ -3,10 +3,8 @@ joints and subtrees (armlab.model.tree), the TOML round trip, and URDF trees aga
 
 from __future__ import annotations
 
-import importlib.metadata
 import math
 import xml.etree.ElementTree as ET
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -17,6 +15,7 @@ from armlab.model import design
 from armlab.model.parts import Frame, Link, general_joint, joint_motion, pose_matrix
 from armlab.model.robot import Robot
 from armlab.model.tree import Element, merge_fixed, merged_links
+from helpers.robot_data import erd
 
 RNG = np.random.default_rng(7)
 
@@ -445,25 +444,13 @@ def test_unsupported_joint_kinds_and_bad_locks():
 # URDF trees
 
 
-def _erd(relative: str) -> Path:
-    """A file of the installed example-robot-data (found through its distribution's files)."""
-    try:
-        dist = importlib.metadata.distribution("example-robot-data")
-    except importlib.metadata.PackageNotFoundError:
-        pytest.skip("example-robot-data is not installed")
-    for f in dist.files or ():
-        if str(f).endswith(f"example-robot-data/robots/{relative}"):
-            return Path(dist.locate_file(f))
-    pytest.skip(f"example-robot-data has no {relative}")
-
-
 @pytest.mark.parametrize(
     "relative, n, nb",
     [("panda_description/urdf/panda.urdf", 8, 9), ("ur_description/urdf/ur5_robot.urdf", 6, 6)],
 )
 def test_urdf_trees_match_pinocchio_in_every_frame(relative, n, nb):
     pin = pytest.importorskip("pinocchio")
-    path = _erd(relative)
+    path = erd(relative)
     robot = armlab.load(path)
     assert (robot.n, robot.nb) == (n, nb)
     model = pin.buildModelFromUrdf(str(path))
@@ -489,7 +476,7 @@ def test_urdf_trees_match_pinocchio_in_every_frame(relative, n, nb):
 
 
 def test_panda_tree_keeps_every_mass_and_the_hand_frames():
-    path = _erd("panda_description/urdf/panda.urdf")
+    path = erd("panda_description/urdf/panda.urdf")
     robot = armlab.load(path)
     assert robot.mimic == {"panda_finger_joint2": ("panda_finger_joint1", 1.0, 0.0)}
     assert {"panda_hand", "panda_hand_tcp", "panda_link8"} <= set(robot.frames)

@@ -1,4 +1,5 @@
-"""``armlab info ROBOT``: a model's DH table, joints and limits, and each link's mass properties.
+"""``armlab info ROBOT``: a model's DH table, joints and limits (with each joint's parent and mimic
+coupling for a tree), its named frames, and each link's mass properties.
 
     armlab info prrr                      # DH table, joints, limits, links' mass properties
     armlab info prrr --json               # the same in SI units, for scripts
@@ -43,19 +44,31 @@ def info_dict(robot: armlab.Robot) -> dict[str, Any]:
             )
         )
     joints = []
-    for j in robot.joints:
+    for i, j in enumerate(robot.joints):
         d: dict[str, Any] = dict(name=j.name, type=j.type, limits=j.limits, offset=j.offset)
         d["velocity_limit"] = j.velocity_limit
         d["effort_limit"] = j.effort_limit
+        d["parent"] = _parent_name(robot, i)
+        if j.name in robot.mimic:
+            source, mult, off = robot.mimic[j.name]
+            d["mimic"] = dict(joint=source, multiplier=mult, offset=off)
         if j.dh is not None:
             d.update(a=j.dh.a, alpha=j.dh.alpha, d=j.dh.d, theta=j.dh.theta)
         joints.append(d)
+    frames = [
+        dict(name=f.name, parent=f.parent, pose=f.pose) for f in getattr(robot, "extra_frames", ())
+    ]
     return dict(
         name=robot.name,
         description=robot.description,
         source=robot.source,
         convention=robot.convention,
         n=robot.n,
+        nb=robot.nb,
+        joint_names=list(robot.joint_names),
+        frames=list(robot.frames),
+        extra_frames=frames,
+        tool_link=robot.tool_link,
         joints=joints,
         links=links if robot.has_inertia else None,
         tool=robot.tool,
@@ -64,6 +77,17 @@ def info_dict(robot: armlab.Robot) -> dict[str, Any]:
         poses=robot.poses,
         gains=robot.gains,
     )
+
+
+def _parent_name(r: armlab.Robot, i: int) -> str:
+    """The name of the link (or the base) that joint ``i``'s body hangs from."""
+    p = r.parents[i]
+    return r.base_name if p < 0 else r.link_names[p]
+
+
+def _tree_details(r: armlab.Robot) -> bool:
+    """Whether the joints table shows each joint's parent and mimic coupling (trees, mimics)."""
+    return bool(r.is_tree or r.mimic)
 
 
 def _dh_row(i: int, name: str, row: Any) -> tuple[str, ...]:
@@ -115,13 +139,50 @@ def _link_row(link: Any) -> tuple[str, ...]:
     )
 
 
+def _mimic_text(r: armlab.Robot, name: str) -> str:
+    """The joint a mimic joint follows (``0.5 x elbow + 0.2 rad`` when the coupling is not the
+    identity); empty for an independent joint."""
+    if name not in r.mimic:
+        return ""
+    source, mult, off = r.mimic[name]
+    if mult == 1.0 and off == 0.0:
+        return source
+    unit = "m" if r.joints[[j.name for j in r.joints].index(name)].type == "prismatic" else "rad"
+    return f"{fmt(mult)} x {source} + {fmt(off)} {unit}"
+
+
 def _joints_table(r: armlab.Robot) -> Table:
-    """Each joint's range (deg or m) and its velocity and effort limits."""
+    """Each joint's range (deg or m) and its velocity and effort limits; for a tree also the link
+    it hangs from and, for a mimic joint, its coupling (it is then not a coordinate of its own)."""
+    if not _tree_details(r):
+        return table(
+            "Joints",
+            ("joint", "type", "min", "max", "velocity limit", "effort limit"),
+            left=("joint", "type"),
+            rows=[_joint_row(j) for j in r.joints],
+        )
+    rows = [
+        (*_joint_row(j), _parent_name(r, i), _mimic_text(r, j.name)) for i, j in enumerate(r.joints)
+    ]
     return table(
-        "Joints",
-        ("joint", "type", "min", "max", "velocity limit", "effort limit"),
-        left=("joint", "type"),
-        rows=[_joint_row(j) for j in r.joints],
+        "Joints (a mimic joint follows another and is not a coordinate of its own)",
+        ("joint", "type", "min", "max", "velocity limit", "effort limit", "on", "mimics"),
+        left=("joint", "type", "on", "mimics"),
+        rows=rows,
+    )
+
+
+def _frames_table(r: armlab.Robot) -> Table:
+    """The named frames that are not link frames: the link each is fixed to and its position."""
+    rows = [
+        (f.name, f.parent, ", ".join(fmt(v) for v in np.asarray(f.pose)[:3, 3]))
+        for f in r.extra_frames
+    ]
+    return table(
+        "Other named frames",
+        ("frame", "on", "xyz (m)"),
+        left=("frame", "on"),
+        rows=rows,
     )
 
 
@@ -138,7 +199,12 @@ def _links_table(r: armlab.Robot) -> Table:
 def _print_heading(r: armlab.Robot) -> None:
     """The model's name, joint kinds and convention, its description and where it comes from."""
     kinds = "".join("P" if t == "prismatic" else "R" for t in r.joint_types)
-    console.print(f"[bold]{r.name}[/]: {r.n} joints ({kinds}), {r.convention} DH convention")
+    if r.convention == "general":
+        shape = "a tree" if r.is_tree else "a chain"
+        more = f", {r.nb} moving ({r.nb - r.n} mimic)" if r.nb > r.n else ""
+        console.print(f"[bold]{r.name}[/]: {r.n} joints ({kinds}){more}, {shape}")
+    else:
+        console.print(f"[bold]{r.name}[/]: {r.n} joints ({kinds}), {r.convention} DH convention")
     if r.description:
         console.print(r.description, highlight=False)
     if r.source:
@@ -149,8 +215,11 @@ def _print_tool_poses_and_gains(r: armlab.Robot) -> None:
     """The tool offset (m), gravity (m/s^2), the named poses and the PD gains, a line each."""
     tp = r.tool[:3, 3]
     console.print(
-        f"tool T_n_P: xyz = ({', '.join(fmt(v) for v in tp)}) m;  gravity = {r.gravity_vector.tolist()} m/s^2 in frame 0"
+        f"tool {r.tool_name!r} on {r.tool_link}: xyz = ({', '.join(fmt(v) for v in tp)}) m;  "
+        f"gravity = {r.gravity_vector.tolist()} m/s^2 in frame 0",
+        highlight=False,
     )
+    console.print(f"frames: {', '.join(r.frames)}", highlight=False)
     if r.poses:
         console.print(
             "poses: " + ", ".join(f"{k} = {np.round(v, 6).tolist()}" for k, v in r.poses.items()),
@@ -169,6 +238,8 @@ def print_info(r: armlab.Robot) -> None:
     if r.dh is not None:
         console.print(_dh_table(r))
     console.print(_joints_table(r))
+    if getattr(r, "extra_frames", ()):
+        console.print(_frames_table(r))
     if r.has_inertia:
         console.print(_links_table(r))
     else:
