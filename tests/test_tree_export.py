@@ -3,7 +3,8 @@ armlab's exports of trees and agree with armlab.
 
 Robots: a 3-joint branching tree (two branches on the first body, one prismatic with an offset, axes off
 z, a named frame on a link and one on the base, the tool on a middle body) and a 7-joint arm with a
-hand frame and two prismatic fingers, the second mimicking the first.
+hand frame and two prismatic fingers, the second mimicking the first; and the Franka Panda of
+example-robot-data (skipped without that package).
 
 What is checked:
 - the URDF's structure: each moving joint names its real parent link, a ``<mimic>`` with the
@@ -347,3 +348,34 @@ def test_mjcf_export_of_mimic_joints_writes_joint_equalities():
         mujoco.mj_forward(model, data)
         m = full_mass_matrix(model, data)
         assert_rel(robot.mass_matrix(q), g_mat.T @ m[np.ix_(idx, idx)] @ g_mat, "G^T M G")
+
+
+def _example_robot(relative):
+    """A file of the example-robot-data package (the test extra), or a skip."""
+    import sys
+    from pathlib import Path
+
+    for entry in sys.path:
+        path = Path(entry) / "cmeel.prefix/share/example-robot-data/robots" / relative
+        if path.is_file():
+            return path
+    pytest.skip(f"example-robot-data is not installed (no robots/{relative})")
+
+
+def test_panda_with_mimic_fingers_exports_and_reloads():
+    """The Franka Panda of example-robot-data (7 joints, a hand, two fingers, one a mimic): loaded,
+    exported and read back by Pinocchio with mimic support and by MuJoCo."""
+    pytest.importorskip("pinocchio")
+    mujoco = pytest.importorskip("mujoco")
+    path = _example_robot("panda_description/urdf/panda.urdf")
+    try:
+        robot = armlab.load(path)
+    except ArmlabError as e:  # pragma: no cover - only before armlab reads trees
+        pytest.skip(f"armlab cannot load the Panda's tree yet: {e}")
+    assert robot.is_tree and robot.mimic
+    pin = PinTree(robot, to_urdf(robot), mimic=True)
+    for q, qd, qdd in states(robot, 5, seed=6):
+        assert_rel(pin.frames(q), robot.fk_all(q), "every frame")
+        assert_rel(robot.rnea(q, qd, qdd), pin.rnea(q, qd, qdd), "RNEA")
+    model = mujoco.MjModel.from_xml_string(to_mjcf(robot))
+    assert model.nv == robot.nb and model.neq == len(robot.mimic)
