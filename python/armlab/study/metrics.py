@@ -162,7 +162,10 @@ def workspace_volume(
         [
             [list(r) for r in robot.dh] if robot.dh else None,
             robot.tool.tolist(),
-            [[j.pre.tolist(), j.post.tolist()] for j in robot.joints],
+            [[j.pre.tolist(), j.post.tolist(), j.type] for j in robot.joints],
+            list(robot.parents),
+            sorted((k, list(v)) for k, v in robot.mimic.items()),
+            robot.tool_link,
             robot.limits.tolist(),
             samples,
             cell,

@@ -1,22 +1,25 @@
 """The parameters a sweep varies: their names (:func:`kind_of`), the ``--vary`` grammar
 (:func:`parse_vary`), grids and random designs of points, and the check of names against a robot.
 
-Parameters (``--vary NAME=...``; SI units; K counts from 1 as in the model file):
+Parameters (``--vary NAME=...``; SI units; K counts from 1 as in the model file). A link K is one of
+the robot's ``nb`` moving bodies in ``robot.links`` order (a mimic joint's body included; the bodies
+of fixed joints are merged into them), given by number or by name (``mass_scale_panda_link7``); a
+joint K is one of the ``n`` independent coordinates, in ``robot.joint_names`` order:
 
 ===================  ==============================================================================
 ``lK``, ``aK``       the ``a`` entry of DH row K (m). ``l{n+1}``/``a{n+1}`` is the tool's x offset
                      (for the PRRR arm: ``l3`` = a_2 the arm length, ``l5`` = the end effector's offset)
 ``dK``               the ``d`` entry of DH row K (m; not of a prismatic joint, where d is the joint
                      variable). ``d{n+1}`` is the tool's z offset (PRRR: ``d4`` forearm, ``d5``)
-``tool_x|y|z``       the tool point's offset T_n_P in frame n (m)
+``tool_x|y|z``       the tool point's offset in the frame of the tool's link (T_n_P for a chain; m)
 ``payload_mass``     a point mass at the tool point P (kg, >= 0; 0 is no payload)
 ``material[_K]``     the material of every inertial shape of the moving links (of link K): a name of
                      :data:`armlab.model.design.MATERIALS` (or of the model's ``[materials]``)
 ``density[_K]``      the density of those shapes (kg/m^3)
 ``mass_scale[_K]``   scales the mass and the inertia of every link (of link K), CoM unchanged
 ``com_x|y|z_K``      shifts link K's centre of mass along its link axes (m), inertia about it unchanged
-``viscous[_K]``,     joint friction of every joint (of joint K): viscous (N s/m or N m s/rad) and
-``coulomb[_K]``      smooth Coulomb (N or N m), as the model file's keys of the same names
+``viscous[_K]``,     joint friction of every joint (of joint K and its mimic joints): viscous (N s/m
+``coulomb[_K]``      or N m s/rad) and smooth Coulomb (N or N m), as the model file's keys
 ``kpK``, ``kdK``,    gain of joint K (SI: N/m, N s/m, N/(m s) for a prismatic joint; N m/rad, ... for a
 ``kiK``              revolute one); ``kp_scale``, ``kd_scale``, ``ki_scale`` multiply every gain
 ``noise``,           standard deviation of the sensor noise on the measured q (m or rad) and qd, every
@@ -50,6 +53,7 @@ __all__ = [
     "check_parameters",
     "grid_points",
     "kind_of",
+    "link_number",
     "parameter_names",
     "parse_vary",
     "random_points",
@@ -152,24 +156,50 @@ def random_points(parameters: Sequence[Parameter], count: int, seed: int) -> lis
 _LEN_A = re.compile(r"^[la](\d+)$")
 _LEN_D = re.compile(r"^d(\d+)$")
 _TOOL = re.compile(r"^tool_([xyz])$")
-_MATERIAL = re.compile(r"^material(?:_(\d+))?$")
-_DENSITY = re.compile(r"^density(?:_(\d+))?$")
-_MASS_SCALE = re.compile(r"^mass_scale(?:_(\d+))?$")
-_COM = re.compile(r"^com_([xyz])_(\d+)$")
+_MATERIAL = re.compile(r"^material(?:_(.+))?$")
+_DENSITY = re.compile(r"^density(?:_(.+))?$")
+_MASS_SCALE = re.compile(r"^mass_scale(?:_(.+))?$")
+_COM = re.compile(r"^com_([xyz])_(.+)$")
 _DRIVE = re.compile(r"^(viscous|coulomb)(?:_(\d+))?$")
 _GAIN = re.compile(r"^(kp|kd|ki)(\d+)$")
 _GAIN_SCALE = re.compile(r"^(kp|kd|ki)_scale$")
 
 
-def _index(m: re.Match[str]) -> int | None:
-    """The optional ``_K`` index of a name (None when absent)."""
-    return int(m.group(1)) if m.group(1) else None
+def _link_key(text: str | None) -> int | str | None:
+    """A link's ``K`` (a number, 1-based) or its name (any other text); None when absent."""
+    if not text:
+        return None
+    return int(text) if text.isdigit() else text
+
+
+def _index(m: re.Match[str]) -> int | str | None:
+    """The optional ``_K`` (a link number or a link name) of a name (None when absent)."""
+    return _link_key(m.group(1))
+
+
+def link_number(link_names: Sequence[str], key: int | str, name: str) -> int:
+    """The 1-based index into ``link_names`` (a robot's ``link_names``, ``nb`` of them: every
+    moving body, a mimic joint's included) of ``key``, a link number K or a link name; raises
+    :class:`ArgumentError` naming the parameter ``name`` when there is no such link."""
+    nb = len(link_names)
+    if isinstance(key, str):
+        if key not in link_names:
+            close = difflib.get_close_matches(key, link_names, n=1)
+            dym = f" (did you mean {close[0]!r}?)" if close else ""
+            raise ArgumentError(
+                f"--vary {name}: no link {key!r}{dym}; links are 1..{nb} or their names: "
+                f"{', '.join(link_names)}"
+            )
+        return list(link_names).index(key) + 1
+    if not 1 <= key <= nb:
+        raise ArgumentError(f"--vary {name}: links are 1..{nb} (or their names)")
+    return int(key)
 
 
 def kind_of(name: str) -> tuple[str, Any]:
     """``(kind, detail)`` of a parameter name, without checking it against a robot: ``("dh_a", K)``,
     ``("dh_d", K)``, ``("tool", axis)``, ``("payload", None)``, ``("material" | "density" |
-    "mass_scale", K or None)``, ``("com", (axis, K))``, ``("drive", (key, K or None))``, ``("gain",
+    "mass_scale", K or None)``, ``("com", (axis, K))`` (a link's K: a number, or a name as text), ``("drive", (key, K or None))``, ``("gain",
     (key, K))``, ``("gain_scale", key)``, ``("noise" | "noise_qd" | "noise_seed", None)`` or
     ``("unknown", None)``."""
     if m := _LEN_A.match(name):
@@ -188,7 +218,7 @@ def kind_of(name: str) -> tuple[str, Any]:
         if m := pattern.match(name):
             return kind, _index(m)
     if m := _COM.match(name):
-        return "com", ("xyz".index(m.group(1)), int(m.group(2)))
+        return "com", ("xyz".index(m.group(1)), _link_key(m.group(2)))
     if m := _DRIVE.match(name):
         return "drive", (m.group(1), int(m.group(2)) if m.group(2) else None)
     if m := _GAIN.match(name):
@@ -228,6 +258,7 @@ def parameter_names(robot: Robot) -> list[str]:
     if any(not link.explicit for link in robot.links):
         out += ["material", "material_K", "density", "density_K"]
     out += ["mass_scale", "mass_scale_K", "com_x_K", "com_y_K", "com_z_K"]
+    out += [f"mass_scale_{k}" for k in robot.link_names]
     out += ["viscous", "viscous_K", "coulomb", "coulomb_K"]
     out += [f"kp{k}" for k in range(1, n + 1)] + [f"kd{k}" for k in range(1, n + 1)]
     out += ["kiK (pid)", "kp_scale", "kd_scale", "ki_scale", "noise", "noise_qd"]
@@ -249,7 +280,7 @@ def check_parameters(robot: Robot, names: Iterable[str], controller: str = "pd")
             _unknown(robot, name)
         if kind in ("dh_a", "dh_d"):
             _check_dh_entry(robot, name, kind, detail)
-        _check_index(robot.n, name, kind, detail)
+        _check_index(robot, name, kind, detail)
         if kind in ("material", "density"):
             _check_material_applies(robot, name, detail)
         wants_ki = (kind == "gain" and detail[0] == "ki") or (
@@ -283,28 +314,30 @@ def _check_dh_entry(robot: Robot, name: str, kind: str, k: int) -> None:
         )
 
 
-def _check_index(n: int, name: str, kind: str, detail: Any) -> None:
-    """The link or joint index K of a name must be one of the robot's, 1..n."""
+def _check_index(robot: Robot, name: str, kind: str, detail: Any) -> None:
+    """The link K of a name must be one of the robot's links (1..nb, or a link name: every moving
+    body, a mimic joint's included); the joint K one of its coordinates, 1..n."""
+    n = robot.n
     if kind in ("material", "density", "mass_scale") and detail is not None:
-        if not 1 <= detail <= n:
-            raise ArgumentError(f"--vary {name}: links are 1..{n}")
-    if kind == "com" and not 1 <= detail[1] <= n:
-        raise ArgumentError(f"--vary {name}: links are 1..{n}")
+        link_number(robot.link_names, detail, name)
+    if kind == "com":
+        link_number(robot.link_names, detail[1], name)
     if kind == "drive" and detail[1] is not None and not 1 <= detail[1] <= n:
         raise ArgumentError(f"--vary {name}: joints are 1..{n}")
     if kind == "gain" and not 1 <= detail[1] <= n:
         raise ArgumentError(f"--vary {name}: joints are 1..{n}")
 
 
-def _check_material_applies(robot: Robot, name: str, link: int | None) -> None:
+def _check_material_applies(robot: Robot, name: str, link: int | str | None) -> None:
     """A material or density needs links whose mass properties come from shapes."""
     if link is None and all(lk.explicit for lk in robot.links):
         raise ArgumentError(
             f"--vary {name}: {robot.name}'s links give their mass properties as numbers, "
             "so a material or density does not change them"
         )
-    if link is not None and robot.links[link - 1].explicit:
+    k = None if link is None else link_number(robot.link_names, link, name)
+    if k is not None and robot.links[k - 1].explicit:
         raise ArgumentError(
-            f"--vary {name}: link {link} ({robot.links[link - 1].name}) gives its mass "
+            f"--vary {name}: link {k} ({robot.links[k - 1].name}) gives its mass "
             "properties as numbers, so a material or density does not change it"
         )

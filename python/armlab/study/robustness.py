@@ -14,15 +14,18 @@ Each sample draws, independently and uniformly (``numpy.random.default_rng(seed)
 for samples 0, 1, ...):
 
 - a factor ``1 + u``, ``u`` in ``[-mass, mass]``, per link, scaling that link's mass and its inertia
-  (a denser or lighter body of the same shape; the centre of mass stays);
+  (a denser or lighter body of the same shape; the centre of mass stays). The links are the
+  robot's ``nb`` moving bodies (``robot.links``): on a tree every branch's, a mimic joint's
+  included, each with the bodies of fixed joints merged into it;
 - a shift in ``[-com, com]`` m of each link's centre of mass along each of its link axes (the
   inertia about the centre of mass is kept);
 - a payload mass in ``[payload[0], payload[1]]`` kg, a point mass at the tool point P;
 - a seed for the sensor noise: Gaussian noise of standard deviation ``noise`` (m or rad) on the
   measured q and ``noise_qd`` on the measured qd, a new realisation per sample;
 - joint friction, when asked: a viscous coefficient in ``[viscous[0], viscous[1]]`` (N s/m or
-  N m s/rad) and a smooth Coulomb level in ``[coulomb[0], coulomb[1]]`` (N or N m) per joint, set
-  as the model file's ``viscous`` and ``coulomb`` keys (they replace the model's own values).
+  N m s/rad) and a smooth Coulomb level in ``[coulomb[0], coulomb[1]]`` (N or N m) per joint (per
+  independent coordinate, its mimic joints given the same), set as the model file's ``viscous``
+  and ``coulomb`` keys (they replace the model's own values).
 
 The experiment, the controller and the effort limits are those of
 :class:`~armlab.study.experiment.Experiment`; every sample runs through the same chunked execution as
@@ -226,15 +229,15 @@ class MonteCarloResult:
 
 
 def _uniform_draws(
-    pert: Perturbation, rng: np.random.Generator, samples: int, n: int
+    pert: Perturbation, rng: np.random.Generator, samples: int, nb: int, n: int
 ) -> dict[str, np.ndarray | None]:
     """Every sample's draws, in the order of the module docstring (friction last, so that studies
-    without it keep their samples): ``scale`` (samples, n), ``shift`` (samples, n, 3) m,
-    ``payload`` (samples,) kg, ``noise_seeds`` (samples,), ``viscous``/``coulomb`` (samples, n) or
-    None when not perturbed."""
+    without it keep their samples): ``scale`` (samples, nb) per link, ``shift`` (samples, nb, 3) m,
+    ``payload`` (samples,) kg, ``noise_seeds`` (samples,), ``viscous``/``coulomb`` (samples, n) per
+    coordinate or None when not perturbed."""
     return {
-        "scale": 1.0 + rng.uniform(-pert.mass, pert.mass, size=(samples, n)),
-        "shift": rng.uniform(-pert.com, pert.com, size=(samples, n, 3)),
+        "scale": 1.0 + rng.uniform(-pert.mass, pert.mass, size=(samples, nb)),
+        "shift": rng.uniform(-pert.com, pert.com, size=(samples, nb, 3)),
         "payload": rng.uniform(pert.payload[0], pert.payload[1], size=samples),
         "noise_seeds": rng.integers(0, 2**62, size=samples),
         "viscous": (
@@ -253,11 +256,14 @@ def _uniform_draws(
 def _sample_point(
     pert: Perturbation, draws: Mapping[str, np.ndarray | None], s: int, n: int
 ) -> dict[str, Any]:
-    """Sample ``s`` as a study point: ``mass_scale_K``, ``com_x|y|z_K`` (m), ``payload_mass`` (kg),
-    ``viscous_K``, ``coulomb_K`` and ``noise_seed``, each only when perturbed."""
-    p: dict[str, Any] = {f"mass_scale_{k + 1}": float(draws["scale"][s, k]) for k in range(n)}
+    """Sample ``s`` as a study point: ``mass_scale_K``, ``com_x|y|z_K`` (m) for each link K (1..nb),
+    ``payload_mass`` (kg), ``viscous_K``, ``coulomb_K`` for each coordinate K (1..n) and
+    ``noise_seed``, each only when perturbed."""
+    scale = np.asarray(draws["scale"])
+    nb = scale.shape[1]
+    p: dict[str, Any] = {f"mass_scale_{k + 1}": float(scale[s, k]) for k in range(nb)}
     if pert.com > 0:
-        for k in range(n):
+        for k in range(nb):
             for a, axis in enumerate("xyz"):
                 p[f"com_{axis}_{k + 1}"] = float(draws["shift"][s, k, a])
     if pert.payload[1] > 0:
@@ -315,7 +321,7 @@ def monte_carlo(
     exp = Experiment(**{**exp.to_dict(), "noise": pert.noise, "noise_qd": pert.noise_qd})
     setup = exp.resolve(robot)
     n = robot.n
-    draws = _uniform_draws(pert, np.random.default_rng(seed), samples, n)
+    draws = _uniform_draws(pert, np.random.default_rng(seed), samples, robot.nb, n)
     points = [_sample_point(pert, draws, s, n) for s in range(samples)]
     own = runner is None
     runner = runner or make_runner(dask)

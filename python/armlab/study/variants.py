@@ -4,7 +4,8 @@
 Geometry. When a length changes, the link that carries it keeps a consistent geometry where that is
 well defined (a modified-DH table, which is the convention of the PRRR arm, and the tool offset): the
 length is a segment of one link's frame (``a_{K-1}`` along x_{K-1} in link K-1, ``d_K`` of a revolute
-joint along its axis, also fixed in link K-1; the tool offset along an axis of link n), and that
+joint along its axis, also fixed in link K-1; the tool offset along an axis of the tool's link, link
+n of a chain), and that
 link's shapes are split at the segment's middle: shapes centred in its far half move with its far
 end, beams along it (cylinders, tubes, boxes whose long axis is parallel to it) keep their near end
 and stretch or shrink so that their far end moves with it (the gap to the joint hub stays), and the
@@ -16,7 +17,10 @@ only their frames move. Effort limits, joint limits and named poses never change
 
 Masses (``mass_scale``, ``com_*``, ``payload_mass``) change the links' mass properties directly;
 friction (``viscous``, ``coulomb``) and materials change the model description (names and units:
-:mod:`armlab.study.parameters`).
+:mod:`armlab.study.parameters`). On a tree the links are its ``nb`` moving bodies (a mimic joint's
+included), each holding the bodies of the fixed joints merged into it, so scaling a link scales
+those too; the tree itself (parents, named frames, mimic couplings, the tool's link) is kept, and
+the payload is fixed to the tool's link.
 
 >>> import armlab
 >>> from armlab.study.variants import build_robot
@@ -38,7 +42,7 @@ from armlab.errors import ModelError
 from armlab.model import design as _design
 from armlab.model.robot import Link, Robot
 from armlab.study.digest import digest
-from armlab.study.parameters import ROBOT_KINDS, kind_of
+from armlab.study.parameters import ROBOT_KINDS, kind_of, link_number
 
 __all__ = ["build_robot", "cached_robot", "design_parameters"]
 
@@ -142,9 +146,43 @@ def _set_length(d: dict[str, Any], n: int, kind: str, k: int, value: float, name
     )
 
 
+def _link_names_of(d: Mapping[str, Any]) -> list[str]:
+    """The link names of the model dict ``d``, one per moving joint (``nb``), in order."""
+    if "link" in d:
+        return [str(lk["name"]) for lk in d["link"]]
+    return list(d.get("link_names") or [f"link{i + 1}" for i in range(len(d["joint"]))])
+
+
+def _tool_link_of(d: Mapping[str, Any]) -> int:
+    """The 1-based index of the link that carries the tool in the model dict ``d`` (its ``[tool]
+    link``, else the last link)."""
+    names = _link_names_of(d)
+    link = d.get("tool", {}).get("link")
+    return names.index(link) + 1 if link in names else len(names)
+
+
+def _coordinate_joints(d: Mapping[str, Any], k: int) -> list[int]:
+    """The 0-based indices into ``d["joint"]`` of coordinate ``k`` (1-based; the joints without
+    ``mimic``, in order) and of every joint that mimics it (a mimic of a mimic followed to its
+    source)."""
+    joints = d["joint"]
+    by_name = {j["name"]: j for j in joints}
+    independent = [i for i, j in enumerate(joints) if "mimic" not in j]
+
+    def source(j: Mapping[str, Any]) -> str:
+        seen: set[str] = set()
+        while "mimic" in j and j["name"] not in seen:
+            seen.add(j["name"])
+            j = by_name[j["mimic"]["joint"]]
+        return str(j["name"])
+
+    name = joints[independent[k - 1]]["name"]
+    return [i for i, j in enumerate(joints) if source(j) == name]
+
+
 def _set_tool(d: dict[str, Any], n: int, axis: int, value: float, name: str) -> None:
-    """Sets the tool offset along ``axis`` (0, 1, 2: x, y, z of frame n; m), moving link n's shapes
-    along it."""
+    """Sets the tool offset along ``axis`` (0, 1, 2: x, y, z of the tool's link frame, frame n of
+    a chain; m), moving that link's shapes along it."""
     tool = d.setdefault("tool", {"xyz": [0.0, 0.0, 0.0], "rpy": [0.0, 0.0, 0.0]})
     if "matrix" in tool:
         old = float(tool["matrix"][axis][3])
@@ -156,21 +194,25 @@ def _set_tool(d: dict[str, Any], n: int, axis: int, value: float, name: str) -> 
         tool["xyz"] = xyz
     u = np.zeros(3)
     u[axis] = 1.0
+    k = _tool_link_of(d)
     _stretch(
-        _shapes_of(d, n),
+        _shapes_of(d, k),
         np.zeros(3),
         u,
         old,
         float(value) - old,
-        f"link[{n - 1}]",
+        f"link[{k - 1}]",
         f"{name} = {value:g} m",
     )
 
 
-def _set_material(d: dict[str, Any], n: int, link: int | None, key: str, value: Any) -> None:
-    """Sets the ``material`` (a name) or ``density`` (kg/m^3) of the inertial shapes of one link (or
-    of every link) whose mass properties come from shapes."""
-    for k in [link] if link else range(1, n + 1):
+def _set_material(
+    d: dict[str, Any], n: int, link: int | str | None, key: str, value: Any, name: str
+) -> None:
+    """Sets the ``material`` (a name) or ``density`` (kg/m^3) of the inertial shapes of one link (a
+    number 1..nb or a name; or of every link) whose mass properties come from shapes."""
+    names = _link_names_of(d)
+    for k in [link_number(names, link, name)] if link else range(1, len(names) + 1):
         spec = d["link"][k - 1]
         if "mass" in spec:  # given as numbers: a material does not apply
             continue
@@ -185,38 +227,19 @@ def _set_material(d: dict[str, Any], n: int, link: int | None, key: str, value: 
 def _set_drive(
     d: dict[str, Any], n: int, detail: tuple[str, int | None], value: float, name: str
 ) -> None:
-    """Sets a friction coefficient (``viscous`` N s/m or N m s/rad, ``coulomb`` N or N m) of one joint
-    or of all joints in the model description."""
+    """Sets a friction coefficient (``viscous`` N s/m or N m s/rad, ``coulomb`` N or N m) of
+    coordinate K's joint and its mimic joints, or of every joint, in the model description."""
     key, k = detail
     if not (math.isfinite(value) and value >= 0):
         raise ModelError(f"{name}: expected a friction coefficient >= 0, got {value}")
-    for j in [k] if k else range(1, n + 1):
-        d["joint"][j - 1][key] = value
-
-
-#: The fields of a robot that a change of its links' mass properties keeps.
-_KEPT_FIELDS = (
-    "name",
-    "convention",
-    "joints",
-    "tool",
-    "base",
-    "gravity_vector",
-    "description",
-    "source",
-    "units",
-    "poses",
-    "gains",
-    "base_shapes",
-    "materials",
-    "experiments",
-)
+    for j in _coordinate_joints(d, k) if k else range(n):
+        d["joint"][j][key] = value
 
 
 def _with_links(robot: Robot, links: Sequence[Link]) -> Robot:
-    """``robot`` with other links (same joints, tool, base, gravity and everything else)."""
-    kept = {k: getattr(robot, k) for k in _KEPT_FIELDS}
-    return Robot(links=links, **kept)
+    """``robot`` with other links (``nb`` of them, one per moving joint): the same joints, tree
+    (parents, named frames, mimic couplings, tool link), tool, base, gravity and everything else."""
+    return robot._replaced(links=links)
 
 
 def design_parameters(params: Mapping[str, Any]) -> dict[str, Any]:
@@ -256,15 +279,15 @@ def _edited_description(base_dict: Mapping[str, Any], edits: Sequence[tuple[str,
         elif kind == "drive":
             _set_drive(d, n, detail, float(value), name)
         else:
-            _set_material(d, n, detail, kind, value)
+            _set_material(d, n, detail, kind, value, name)
     return cached_robot(d, f"<{d['name']} with {', '.join(k for k, _ in edits)}>")
 
 
 def _scaled_and_shifted_links(robot: Robot, design: Sequence[tuple[str, Any]]) -> Robot:
     """``robot`` with its links' masses and inertias scaled (``mass_scale[_K]``) and centres of
     mass shifted (``com_x|y|z_K``, m); the same robot when neither is given."""
-    scale = np.ones(robot.n)
-    shift = np.zeros((robot.n, 3))
+    scale = np.ones(robot.nb)
+    shift = np.zeros((robot.nb, 3))
     for name, value in design:
         kind, detail = kind_of(name)
         if kind == "mass_scale":
@@ -274,9 +297,9 @@ def _scaled_and_shifted_links(robot: Robot, design: Sequence[tuple[str, Any]]) -
             if detail is None:
                 scale *= v
             else:
-                scale[detail - 1] *= v
+                scale[link_number(robot.link_names, detail, name) - 1] *= v
         elif kind == "com":
-            shift[detail[1] - 1, detail[0]] += float(value)
+            shift[link_number(robot.link_names, detail[1], name) - 1, detail[0]] += float(value)
     if not ((scale != 1).any() or (shift != 0).any()):
         return robot
     links = [
