@@ -132,3 +132,35 @@ def test_unknown_robot_and_missing_inertia(tmp_path):
     res = run(str(p), "--what", "mass")
     assert res.exit_code == 2 and "no inertial parameters ([[link]] tables)" in res.output
     assert run(str(p), "--what", "fk").exit_code == 0
+
+
+def test_derive_a_tree_against_the_core(tmp_path):
+    """A branching tree (a general TOML model, no DH table): fk of a named frame and of the tool,
+    the Jacobian of a frame, and M and g in its coordinates, each printed as a numpy function and
+    evaluated against the core at random states (1e-10)."""
+    from helpers.small_trees import y_tree
+
+    robot = y_tree()
+    path = tmp_path / "y.toml"
+    armlab.save(robot, path)
+    qs = robot.random_q(5, seed=3)
+    for args, name, ref in (
+        (("--what", "fk"), "fk", lambda q: robot.fk(q)),
+        (("--what", "fk", "--frame", "sensor"), "fk", lambda q: robot.fk(q, "sensor")),
+        (("--what", "jacobian", "--frame", "c"), "jacobian", lambda q: robot.jacobian(q, "c")),
+        (("--what", "mass"), "mass", robot.mass_matrix),
+        (("--what", "gravity"), "gravity", robot.gravity),
+    ):
+        r = run(str(path), *args, "--format", "python", "--no-simplify")
+        assert r.exit_code == 0, r.output
+        f = generated(r.output, name)
+        for q in qs:
+            want = ref(q)
+            got = np.asarray(f(q)).reshape(want.shape)  # g is printed as a column, (n, 1)
+            np.testing.assert_allclose(got, want, rtol=1e-10, atol=1e-10, err_msg=str(args))
+    r = run(str(path), "--what", "fk", "--frame", "sensor", "--format", "markdown")
+    assert r.exit_code == 0 and r.output.startswith("$$") and "sensor" in r.output
+    r = run(str(path), "--what", "fk", "--frame", "wrist")
+    assert r.exit_code != 0 and "no frame 'wrist'" in r.output and "sensor" in r.output
+    r = run(str(path), "--what", "fk", "--symbols")
+    assert r.exit_code != 0 and "symbolic lengths are for DH chains" in r.output

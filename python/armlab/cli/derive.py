@@ -1,15 +1,19 @@
-"""``armlab derive ROBOT``: closed-form kinematics and dynamics of a DH model, by SymPy.
+"""``armlab derive ROBOT``: closed-form kinematics and dynamics of a model, by SymPy.
 
 Prints one of the tool pose ``T_0P`` (``fk``), the geometric Jacobian ``J`` (``jacobian``, base axes,
 linear rows first), the mass matrix ``M`` (``mass``), the Christoffel-consistent Coriolis matrix ``C``
 (``coriolis``) or the gravity torque ``g`` (``gravity``) as LaTeX, Markdown or a standalone numpy
-function (see :mod:`armlab.symbolic.kinematics` and :mod:`armlab.symbolic.dynamics`).
+function (see :mod:`armlab.symbolic.kinematics` and :mod:`armlab.symbolic.dynamics`). A DH chain is
+derived from its table; a general chain or a tree (URDF, a general TOML model) from its joints,
+parents and mimic couplings (:mod:`armlab.symbolic.tree`), in its independent coordinates.
+
+- ``--frame NAME``: ``fk`` and ``jacobian`` of any frame of ``robot.frames`` instead of the tool.
 
 - ``--lock 1,2`` holds joints 1 and 2 (1-based, or joint names) at 0, ``--lock 1=0.3,2`` at given
   values (SI, m or rad): the derivation is that of the free joints (a reduced model). For ``fk`` and
   ``jacobian`` the locked joint variables are substituted and the Jacobian keeps the free columns.
-- ``--symbols`` writes the model's non-zero lengths and inertial parameters as symbols instead of
-  numbers: ``a_i``, ``d_i`` (DH lengths; ``a`` numbered as in the convention, ``a_{i-1}`` in row i of
+- ``--symbols`` writes the model's non-zero lengths (DH chains only) and inertial parameters as
+  symbols instead of numbers: ``a_i``, ``d_i`` (DH lengths; ``a`` numbered as in the convention, ``a_{i-1}`` in row i of
   a modified table), ``o_i`` (prismatic offsets), ``t_x, t_y, t_z`` (tool translation), ``m_i``,
   ``cx_i, cy_i, cz_i`` and ``Iixx .. Iiyz`` (link i), ``g_x, g_y, g_z`` (gravity). Angles stay numbers.
 - ``--cse`` pulls common subexpressions out (as ``sigma_k`` in LaTeX and Markdown; the Python output
@@ -30,7 +34,7 @@ from typing import Annotated, Any
 import typer
 
 from armlab.cli._common import fail, load_robot
-from armlab.errors import ArmlabError
+from armlab.errors import ArgumentError, ArmlabError
 
 __all__ = ["derive", "register", "WHAT", "FORMATS"]
 
@@ -81,7 +85,7 @@ def _symbol_map(robot: Any, dynamics: bool) -> dict[str, Any]:
     """Symbols for the robot's non-zero lengths (and inertial parameters when ``dynamics``)."""
     symbols: dict[str, Any] = {}
     modified = robot.convention == "modified"
-    for i, row in enumerate(robot.dh):
+    for i, row in enumerate(robot.dh or ()):
         if row.a != 0.0:
             symbols[f"joint[{i}].a"] = f"a_{i if modified else i + 1}"
         if row.d != 0.0:
@@ -89,7 +93,7 @@ def _symbol_map(robot: Any, dynamics: bool) -> dict[str, Any]:
         if row.joint_type == "prismatic" and row.offset != 0.0:
             symbols[f"joint[{i}].offset"] = f"o_{i + 1}"
     for axis, v in zip("xyz", robot.tool[:3, 3]):
-        if v != 0.0:
+        if v != 0.0 and robot.dh is not None:
             symbols[f"tool.{axis}"] = f"t_{axis}"
     if not dynamics:
         return symbols
@@ -121,12 +125,14 @@ def derivation(
     symbols: bool = False,
     cse: bool = False,
     simplify: bool = True,
+    frame: str | None = None,
 ) -> str:
     """The text ``armlab derive`` prints (see the module docstring)."""
     import sympy as sp
 
     from armlab.symbolic import SymbolicChain
     from armlab.symbolic.dynamics import SymbolicDynamics
+    from armlab.symbolic.tree import SymbolicTree
 
     if what not in WHAT:
         raise ValueError(f"what: expected one of {WHAT}, got {what!r}")
@@ -147,10 +153,21 @@ def derivation(
         if fmt == "markdown":
             return dyn.to_markdown(expr, name=name, cse=cse)
         return dyn.to_python(expr, name=what)
-    chain = SymbolicChain.from_robot(
-        robot, symbols=_symbol_map(robot, False) if symbols else None, simplify=simplify
-    )
-    m = chain.tool_transform() if what == "fk" else chain.jacobian("base")
+    chain: Any
+    if robot.dh is not None and frame is None:
+        chain = SymbolicChain.from_robot(
+            robot, symbols=_symbol_map(robot, False) if symbols else None, simplify=simplify
+        )
+        m = chain.tool_transform() if what == "fk" else chain.jacobian("base")
+    else:
+        if symbols and robot.dh is None:
+            raise ArgumentError(
+                "--symbols: symbolic lengths are for DH chains; a general chain's or a tree's "
+                "kinematics keep their numbers (its dynamics take symbolic inertial parameters)"
+            )
+        chain = SymbolicTree.from_robot(robot, simplify=simplify)
+        m = chain.frame_transform(frame) if what == "fk" else chain.jacobian(frame, "base")
+        name = _frame_name(name, frame)
     if lock:
         m = m.subs({chain.q[i]: sp.nsimplify(v, rational=True) for i, v in lock.items()})
         if simplify:
@@ -162,13 +179,25 @@ def derivation(
     if fmt == "latex":
         return chain.to_latex(m, name=name, cse=cse)
     if fmt == "markdown":
-        return chain.to_markdown(m, name=name, cse=cse)
+        if isinstance(chain, SymbolicChain):
+            return chain.to_markdown(m, name=name, cse=cse)
+        return "".join(
+            f"$$\n{line}\n$$\n\n" for line in chain.to_latex(m, name=name, cse=cse).split("\n")
+        )
     return chain.to_python(m, name=what)
+
+
+def _frame_name(name: str, frame: str | None) -> str:
+    """``T_{0,panda_hand}`` / ``J_{panda_hand}`` for a named frame (``name`` for the tool)."""
+    if frame is None:
+        return name
+    label = frame.replace("_", "\\_")
+    return f"T_{{0,\\mathrm{{{label}}}}}" if name.startswith("T") else f"J_{{\\mathrm{{{label}}}}}"
 
 
 def derive(
     robot: Annotated[
-        str, typer.Argument(help="A bundled model name or a .toml/.urdf path (a DH model).")
+        str, typer.Argument(help="A bundled model name or a .toml/.urdf path (a chain or a tree).")
     ],
     what: Annotated[
         str,
@@ -201,20 +230,28 @@ def derive(
         bool,
         typer.Option("--simplify/--no-simplify", help="trigsimp every entry (slow for 5+ joints)."),
     ] = True,
+    frame: Annotated[
+        str | None,
+        typer.Option("--frame", help="fk and jacobian of this named frame instead of the tool."),
+    ] = None,
 ) -> None:
-    """Closed-form kinematics or dynamics of a DH model, derived by SymPy."""
+    """Closed-form kinematics or dynamics of a chain or a tree, derived by SymPy."""
     if what not in WHAT:
         fail(f"--what: expected one of {', '.join(WHAT)}, got {what!r}")
     if fmt not in FORMATS:
         fail(f"--format: expected one of {', '.join(FORMATS)}, got {fmt!r}")
     r = load_robot(robot)
-    if r.dh is None:
-        fail(f"{r.name}: a general (non-DH) chain has no DH table to derive from")
+    if frame is not None and frame not in r.frames:
+        fail(f"--frame: {r.name} has no frame {frame!r}; its frames: {', '.join(r.frames)}")
+    if frame is not None and what in _DYNAMICS:
+        fail(f"--frame: only for fk and jacobian, not {what}")
     if what in _DYNAMICS and not r.has_inertia:
         fail(f"{r.name}: no inertial parameters ([[link]] tables) to derive the dynamics from")
     locks = _parse_lock(lock, r)
     try:
-        text = derivation(r, what, fmt, lock=locks, symbols=symbols, cse=cse, simplify=simplify)
+        text = derivation(
+            r, what, fmt, lock=locks, symbols=symbols, cse=cse, simplify=simplify, frame=frame
+        )
     except ArmlabError as e:
         fail(str(e))
     typer.echo(text.rstrip("\n"))
