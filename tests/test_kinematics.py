@@ -139,7 +139,9 @@ def test_fk_and_jacobian_match_robotics_toolbox(name):
     for q in robot.random_q(200, seed=1):
         np.testing.assert_allclose(robot.fk(q), ref.fkine(q).A, rtol=0, atol=1e-12)
         np.testing.assert_allclose(robot.jacobian(q), ref.jacob0(q), rtol=0, atol=1e-12)
-        np.testing.assert_allclose(robot.jacobian(q, axes="local"), ref.jacobe(q), rtol=0, atol=1e-12)
+        np.testing.assert_allclose(
+            robot.jacobian(q, axes="local"), ref.jacobe(q), rtol=0, atol=1e-12
+        )
 
 
 @settings(max_examples=100, deadline=None)

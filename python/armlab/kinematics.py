@@ -44,7 +44,9 @@ def _rows(axes: str) -> slice:
         raise ArgumentError(f"axes: expected 'all', 'trans' or 'rot', got {axes!r}") from None
 
 
-def singular_values(robot: Robot, q: Any, axes: str = "all", frame: str | None = None) -> np.ndarray:
+def singular_values(
+    robot: Robot, q: Any, axes: str = "all", frame: str | None = None
+) -> np.ndarray:
     """Singular values of the rows chosen by ``axes`` of the Jacobian of ``frame`` (a name of
     ``robot.frames``; None: the tool), largest first: (k,) with k = min(rows, n), or (N, k) for a
     batch. They do not depend on the axes the Jacobian is expressed in (a rotation of its linear and
