@@ -1,5 +1,5 @@
-"""What the URDF and MJCF formats share: exact numbers, the chain of joint frames an exporter writes
-(:func:`joint_frame_chain`), link names, and shapes as meshes (:func:`local_mesh`, :func:`write_stl`).
+"""What the URDF and MJCF formats share: exact numbers, link names, small transforms and shapes as
+meshes (:func:`local_mesh`, :func:`write_stl`).
 """
 
 from __future__ import annotations
@@ -14,10 +14,9 @@ from typing import Any
 import numpy as np
 
 from armlab.model import design as _design
-from armlab.model.parts import Joint
 from armlab.model.robot import Robot
 
-__all__ = ["ChainBody", "joint_frame_chain", "link_names"]
+__all__ = ["link_names"]
 
 #: What an infinite limit is written as (urdfdom cannot parse "inf"): the largest double.
 BIG = sys.float_info.max
@@ -77,26 +76,7 @@ def rotate_inertia(r: np.ndarray, inertia: np.ndarray) -> np.ndarray:
 
 
 # ----------------------------------------------------------------------------------------------------
-# the chain in joint frames (shared with the MJCF exporter)
-
-
-@dataclasses.dataclass(frozen=True)
-class ChainBody:
-    """One moving body of an export, in its joint frame (see armlab.io.urdf).
-
-    ``origin`` (4, 4): joint frame ``i`` at ``q_i = 0`` in joint frame ``i-1`` (frame 0 for ``i = 1``),
-    offset included; ``post`` (4, 4): link frame ``i`` in joint frame ``i``; ``com`` (3,) m and
-    ``inertia`` (3, 3) kg m^2 (about the CoM) in joint-frame axes; ``shapes``: each shape with its pose
-    in the joint frame."""
-
-    name: str
-    joint: Joint
-    origin: np.ndarray
-    post: np.ndarray
-    mass: float
-    com: np.ndarray
-    inertia: np.ndarray
-    shapes: tuple[tuple[_design.Shape, np.ndarray], ...]
+# link names (shared with the MJCF exporter)
 
 
 def link_names(robot: Robot) -> list[str]:
@@ -115,31 +95,6 @@ def link_names(robot: Robot) -> list[str]:
         used.add(name)
         out.append(name)
     return out
-
-
-def joint_frame_chain(robot: Robot) -> tuple[list[ChainBody], np.ndarray]:
-    """The robot as bodies in joint frames, and the tool pose ``post_n @ tool`` in joint frame n."""
-    bodies = []
-    prev_post = np.eye(4)
-    for joint, link, name in zip(robot.joints, robot.links, link_names(robot)):
-        origin = prev_post @ joint.pre @ motion(joint.type, joint.offset)
-        post = np.array(joint.post, dtype=float)
-        r, p = post[:3, :3], post[:3, 3]
-        shapes = tuple((s, post @ s.pose) for s in link.shapes)
-        bodies.append(
-            ChainBody(
-                name=name,
-                joint=joint,
-                origin=origin,
-                post=post,
-                mass=float(link.mass),
-                com=r @ np.asarray(link.com, dtype=float) + p,
-                inertia=rotate_inertia(r, np.asarray(link.inertia, dtype=float)),
-                shapes=shapes,
-            )
-        )
-        prev_post = post
-    return bodies, prev_post @ robot.tool
 
 
 def local_mesh(shape: _design.Shape, segments: int = 48) -> tuple[np.ndarray, np.ndarray]:
