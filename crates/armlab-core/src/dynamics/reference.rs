@@ -3,8 +3,8 @@
 //! 6x6 spatial matrices and no optimisation. Never on a hot path: they allocate, form every matrix
 //! and transform everything; the fast kernels ([`super::rnea()`], [`super::crba`], [`super::aba()`],
 //! [`crate::kinematics::forward`]) are tested against them on random chains
-//! (`tests/dynamics.rs`). A reader learns the algorithm here and the optimisations from the header
-//! of each fast file.
+//! (`tests/dynamics.rs`) and random trees (`tests/trees.rs`). A reader learns the algorithm here
+//! and the optimisations from the header of each fast file.
 //!
 //! - FK: `^0T_i = ^0T_λ(i) X_T(i) X_J(q_i)` (Featherstone 2008, sec. 4.1-4.2, as 4x4 poses).
 //! - RNEA: Table 5.1.   - CRBA: Table 6.2 (there `H` is the mass matrix `M`).   - ABA: Table 7.1.
@@ -12,8 +12,11 @@
 //! Symbols (bodies and joints numbered 1..n in the book, 0..n-1 here; the base is the book's body 0,
 //! here `None`):
 //!
-//! - `λ(i)`: the parent of body i ([`lambda`]); a chain has `λ(i) = i - 1`, but the loops are the
-//!   book's tree loops and hold for any parent array with `λ(i) < i`;
+//! - `λ(i)`: the parent of body i ([`lambda`], `Joint::parent`); a chain has `λ(i) = i - 1`; the
+//!   loops are the book's tree loops, for the model's parent array (`λ(i) < i`, topological order);
+//! - `N_B`: the number of bodies, `Model::nb()`. Every joint is a coordinate here: `q`, `q̇`, `q̈`,
+//!   `τ` hold one value a joint and a mimic coupling is not applied (on a model with mimic joints
+//!   these are the tables of the same tree with every joint free);
 //! - `X_T(i)`: the tree transform, the fixed placement of joint i in body λ(i)
 //!   (`Joint::placement`); `X_J(q_i)`: the joint transform, a rotation about (revolute) or a
 //!   translation along (prismatic) the joint's z axis by `q_i + offset_i`;
@@ -31,7 +34,8 @@
 //! Spatial vectors are linear first as everywhere in armlab (`[v; ω]`, `[f; n]`; the book puts the
 //! angular part first): `v× = [ω× v×; 0 ω×]`, `v×* = -(v×)^T = [ω× 0; v× ω×]`. The joints are ideal
 //! here (no friction or rotor armature) and there are no external forces: compare with
-//! [`super::rnea_with`] (`drive = false`) and models with ideal drives.
+//! [`super::rnea_with`] (`drive = false`), the mass matrix less its armature diagonal, and models
+//! with ideal drives for the ABA.
 
 // The loops index by body number as the tables do (`for i = 1 to N_B`), not by iterator.
 #![allow(clippy::needless_range_loop)]
@@ -41,9 +45,9 @@ use nalgebra::{DMatrix, Matrix4};
 use crate::model::{JointType, Model};
 use crate::spatial::{skew, Mat3, Mat6, Se3, Vec3, Vec6};
 
-/// `λ(i)`: the parent body of body i, `None` for the base. The model is a chain today.
-pub fn lambda(_model: &Model, i: usize) -> Option<usize> {
-    i.checked_sub(1)
+/// `λ(i)`: the parent body of body i, `None` for the base (`Joint::parent`).
+pub fn lambda(model: &Model, i: usize) -> Option<usize> {
+    model.parent(i)
 }
 
 /// `^BX_A` for the pose `(R, p)` of frame B in frame A: `[E  -E r×; 0  E]` with `E = R^T`,
@@ -110,10 +114,11 @@ fn a_0(model: &Model) -> Vec6 {
     Vec6::new(-g[0], -g[1], -g[2], 0.0, 0.0, 0.0)
 }
 
-/// FK: `^0T_i = ^0T_λ(i) X_T(i) X_J(q_i)`, the pose of every joint frame in frame 0 (4x4).
+/// FK: `^0T_i = ^0T_λ(i) X_T(i) X_J(q_i)`, the pose of every joint frame in frame 0 (4x4); `q`
+/// holds every joint's value (`N_B` of them).
 pub fn forward_kinematics(model: &Model, q: &[f64]) -> Vec<Matrix4<f64>> {
-    let mut t: Vec<Matrix4<f64>> = Vec::with_capacity(model.n());
-    for i in 0..model.n() {
+    let mut t: Vec<Matrix4<f64>> = Vec::with_capacity(model.nb());
+    for i in 0..model.nb() {
         let t_parent = match lambda(model, i) {
             Some(p) => t[p],
             None => Matrix4::identity(),
@@ -125,7 +130,7 @@ pub fn forward_kinematics(model: &Model, q: &[f64]) -> Vec<Matrix4<f64>> {
 
 /// RNEA, Table 5.1: `τ = ID(q, q̇, q̈)` (rigid bodies, ideal joints, no external forces).
 pub fn rnea(model: &Model, q: &[f64], qd: &[f64], qdd: &[f64]) -> Vec<f64> {
-    let n = model.n();
+    let n = model.nb();
     let (mut x, mut v, mut a, mut f) = (
         vec![Mat6::zeros(); n],
         vec![Vec6::zeros(); n],
@@ -161,7 +166,7 @@ pub fn rnea(model: &Model, q: &[f64], qd: &[f64], qdd: &[f64]) -> Vec<f64> {
 
 /// CRBA, Table 6.2: the joint-space inertia `H(q)` (the mass matrix `M`), ideal joints.
 pub fn crba(model: &Model, q: &[f64]) -> DMatrix<f64> {
-    let n = model.n();
+    let n = model.nb();
     let x: Vec<Mat6> = (0..n).map(|i| x_up(model, i, q[i])).collect();
     // I^C_i = I_i
     let mut i_c: Vec<Mat6> = (0..n).map(|i| inertia(model, i)).collect();
@@ -189,7 +194,7 @@ pub fn crba(model: &Model, q: &[f64]) -> DMatrix<f64> {
 
 /// ABA, Table 7.1: `q̈ = FD(q, q̇, τ)` (rigid bodies, ideal joints, no external forces).
 pub fn aba(model: &Model, q: &[f64], qd: &[f64], tau: &[f64]) -> Vec<f64> {
-    let n = model.n();
+    let n = model.nb();
     let x: Vec<Mat6> = (0..n).map(|i| x_up(model, i, q[i])).collect();
     let (mut v, mut c) = (vec![Vec6::zeros(); n], vec![Vec6::zeros(); n]);
     let (mut i_a, mut p_a) = (vec![Mat6::zeros(); n], vec![Vec6::zeros(); n]);
