@@ -16,7 +16,7 @@ pub struct Data {
     pub joint_frames: Vec<Se3>,
     /// Angular velocity of each body in frame 0 (used by `jacobian_dot_qd`).
     pub omega: Vec<Vec3>,
-    /// `X_i`: pose of joint frame i in joint frame i-1 (frame 0 for the first) at the current q.
+    /// `X_i`: pose of joint frame i in joint frame λ(i) (frame 0 for a root) at the current q.
     pub parent_frames: Vec<Se3>,
     /// The velocity-product acceleration `c_i = v_i × S_i qd_i` of each body, of the ABA.
     pub c: Vec<Motion>,
@@ -55,7 +55,8 @@ pub struct Data {
     pub frames4: Vec<Se34>,
     /// The batch kernels' forces of [`crate::batch::LANES`] states at once.
     pub f4: Vec<Force4>,
-    /// Every joint's value `q_full = G q + b` of a model with mimic joints (`nb` values).
+    /// Every joint's value `q_full = G q + b` of a model with mimic joints (`nb` values; see
+    /// `dynamics/tree/mimic.rs`).
     pub q_full: Vec<f64>,
     /// Every joint's rate `G qd` (`nb` values).
     pub qd_full: Vec<f64>,
@@ -71,7 +72,8 @@ pub struct Data {
     pub lin_acc: Vec<Vec3>,
     /// Per body: its angular acceleration.
     pub ang_acc: Vec<Vec3>,
-    /// Per body: a spatial velocity (the tree algorithms' `v_i`).
+    /// Per body: a spatial velocity (the tree algorithms' `v_i`, in its joint frame; in frame 0 for
+    /// the Coriolis matrix).
     pub v: Vec<Motion>,
     /// Per body: a spatial acceleration (the tree algorithms' `a_i`).
     pub a: Vec<Motion>,

@@ -1,7 +1,8 @@
 //! Batches of the dynamics: inputs of `N * n` values (row-major, one state a row), outputs of
 //! `N * k` values, run by the driver of [`super`] with the `DYNAMICS` grain; the RNEA and
-//! its special cases four states at a time by [`super::kernels`]. The per-state algorithms and
-//! their sources are in [`crate::dynamics`].
+//! its special cases four states at a time by [`super::kernels`] for a chain. Every other batch runs
+//! the per-state `*_unchecked` functions, which take the chain or the tree algorithm by
+//! `Model::is_chain`; the algorithms and their sources are in [`crate::dynamics`].
 
 use crate::data::Data;
 use crate::dynamics::aba::aba_unchecked;
@@ -20,7 +21,8 @@ use super::{for_each_chunk, for_each_row, row, rows, DYNAMICS, LANES};
 
 /// RNEA (or its special cases, `None` standing for zero `qd` or `qdd`) of the rows `first..` of a
 /// batch into `out` (as many rows as it holds): [`LANES`] states at a time by the batch kernel
-/// ([`rnea_lanes_unchecked`]), the rest one by one; then the drives (if `drive`) and the check.
+/// ([`rnea_lanes_unchecked`], chains only), the rest one by one; then the drives (if `drive`) and
+/// the check.
 #[allow(clippy::too_many_arguments)]
 fn rnea_rows(
     model: &Model,
@@ -35,9 +37,11 @@ fn rnea_rows(
 ) -> Result<()> {
     let n = model.n();
     let rows = out.len() / n;
+    // The four-state kernel is the chain's; any other model runs one state at a time.
+    let lanes = if model.is_chain() { LANES } else { usize::MAX };
     let mut k = 0;
     while k < rows {
-        let m = if rows - k >= LANES { LANES } else { 1 };
+        let m = if rows - k >= lanes { LANES } else { 1 };
         let r = (first + k) * n..(first + k + m) * n;
         let (q, qd, qdd) = (
             &qs[r.clone()],

@@ -1,5 +1,6 @@
 //! Forward dynamics `qdd = M^-1 (tau - C qd - g + J^T f_tool)` by the articulated-body algorithm
-//! (ABA), in O(n) and without forming or inverting `M`.
+//! (ABA), in O(n) and without forming or inverting `M`. The kernel here is that of a serial chain;
+//! every other model goes to `tree/aba.rs` (mimic joints: `tree/mimic.rs`).
 //!
 //! Source: Featherstone, *Rigid Body Dynamics Algorithms* (2008), Table 7.1, in its symbols, with
 //! spatial vectors linear first:
@@ -61,9 +62,29 @@ pub fn aba(
     check_result("qdd", qdd)
 }
 
-crate::cpu::multiversion! {
-/// [`aba`] without input checks; fails only if an articulated inertia `D_i` is not positive.
+/// [`aba`] without input checks; fails only if an articulated inertia `D_i` (or a pivot of `M`)
+/// is not positive. A chain takes the chain kernel below, any other model the tree algorithm
+/// (`super::tree::aba`: the tree ABA, or with mimic joints the reduced system's Cholesky solve).
+#[inline(always)]
 pub(crate) fn aba_unchecked(
+    model: &Model,
+    data: &mut Data,
+    q: &[f64],
+    qd: &[f64],
+    tau: &[f64],
+    f_tool: Option<&Force>,
+    qdd: &mut [f64],
+) -> Result<()> {
+    if model.is_chain() {
+        aba_chain_unchecked(model, data, q, qd, tau, f_tool, qdd)
+    } else {
+        super::tree::aba(model, data, q, qd, tau, f_tool, qdd)
+    }
+}
+
+crate::cpu::multiversion! {
+/// [`aba_unchecked`] of a chain (`model.is_chain()`).
+fn aba_chain_unchecked(
     model: &Model,
     data: &mut Data,
     q: &[f64],
@@ -365,7 +386,7 @@ fn subspace_in_child(x: &Se3, jt: JointType) -> Motion {
 
 #[cold]
 #[inline(never)]
-fn not_positive(i: usize, d: f64) -> Error {
+pub(crate) fn not_positive(i: usize, d: f64) -> Error {
     Error::Numerical {
         reason: format!(
             "articulated inertia of joint {i} is {d}, not positive: the bodies from joint {i} on \

@@ -22,7 +22,7 @@
 //!                 for i < j:   C_ij = S_i^T f1;   C_ji = Sdot_i^T f2 + S_i^T f3
 //! ```
 //!
-//! which is the paper's O(n d) recursion for a chain. `C qd = sum_k J_k^T (I_k Jdot_k qd + v_k ×*
+//! which is the paper's O(n d) recursion for a chain (any other model: `tree/coriolis.rs`). `C qd = sum_k J_k^T (I_k Jdot_k qd + v_k ×*
 //! I_k v_k)` because `B v = v ×* I v`, and `C + C^T = Mdot` because `B + B^T = v×* I - I v× = Idot`.
 
 use crate::data::Data;
@@ -47,8 +47,25 @@ pub fn coriolis_matrix(
     check_result("C", out)
 }
 
-/// [`coriolis_matrix`] without checks.
+/// [`coriolis_matrix`] without checks: the chain's recursion below for a chain, the tree's
+/// (`super::tree::coriolis`) for any other model.
+#[inline(always)]
 pub(crate) fn coriolis_unchecked(
+    model: &Model,
+    data: &mut Data,
+    q: &[f64],
+    qd: &[f64],
+    out: &mut [f64],
+) {
+    if model.is_chain() {
+        coriolis_chain_unchecked(model, data, q, qd, out)
+    } else {
+        super::tree::coriolis(model, data, q, qd, out)
+    }
+}
+
+/// [`coriolis_unchecked`] of a chain (`model.is_chain()`).
+fn coriolis_chain_unchecked(
     model: &Model,
     data: &mut Data,
     q: &[f64],

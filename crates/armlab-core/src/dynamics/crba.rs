@@ -1,4 +1,6 @@
-//! The joint-space mass matrix `M(q)` by the composite-rigid-body algorithm (CRBA).
+//! The joint-space mass matrix `M(q)` by the composite-rigid-body algorithm (CRBA). The kernel here
+//! is that of a serial chain; every other model goes to `tree/crba.rs` (branch-induced sparsity),
+//! with mimic joints reduced as `tree/mimic.rs` describes.
 //!
 //! Source: Featherstone, *Rigid Body Dynamics Algorithms* (2008), Table 6.2, in its symbols (`H` is
 //! the book's name for `M`), with spatial vectors linear first:
@@ -44,9 +46,20 @@ pub fn mass_matrix(model: &Model, data: &mut Data, q: &[f64], out: &mut [f64]) -
     check_result("M", out)
 }
 
-crate::cpu::multiversion! {
-/// [`mass_matrix`] without checks.
+/// [`mass_matrix`] without checks: the chain kernel below for a chain, the tree algorithm
+/// (`super::tree::crba`) for any other model.
+#[inline(always)]
 pub(crate) fn crba_unchecked(model: &Model, data: &mut Data, q: &[f64], out: &mut [f64]) {
+    if model.is_chain() {
+        crba_chain_unchecked(model, data, q, out)
+    } else {
+        super::tree::crba(model, data, q, out)
+    }
+}
+
+crate::cpu::multiversion! {
+/// [`crba_unchecked`] of a chain (`model.is_chain()`).
+fn crba_chain_unchecked(model: &Model, data: &mut Data, q: &[f64], out: &mut [f64]) {
     crate::cpu::with_const_n!(model.n(), n => crba_n(model, data, q, out, n))
 }
 }

@@ -1,8 +1,10 @@
-//! Kinetic and potential energy of the chain.
+//! Kinetic and potential energy of the chain (any other model: `tree/energy.rs`, on the full state
+//! of `tree/mimic.rs`).
 //!
 //! Source: Featherstone, *Rigid Body Dynamics Algorithms* (2008), sec. 2.13: the kinetic energy of
 //! a body with twist `v` and spatial inertia `I` is `1/2 v^T I v`; summed over the bodies it equals
-//! `1/2 qd^T M(q) qd` (with the rotors' `1/2 armature_i qd_i^2` added, as `M` carries the armature). The potential energy is that of every body's mass in the uniform gravity
+//! `1/2 qd^T M(q) qd` (with the rotors' `1/2 armature_i qd_i^2` added, as `M` carries the
+//! armature). The potential energy is that of every body's mass in the uniform gravity
 //! field `g` of frame 0, `V = -sum_i m_i g · c_i` with `c_i` the centre of mass in frame 0 (so its
 //! zero is a body at the frame-0 origin), and `g(q) = dV/dq` (Spong, Hutchinson and Vidyasagar 2006, ch. 7).
 
@@ -29,8 +31,18 @@ pub fn potential_energy(model: &Model, data: &mut Data, q: &[f64]) -> Result<f64
     Ok(v)
 }
 
-/// [`kinetic_energy`] without checks.
+/// [`kinetic_energy`] without checks (a model that is not a chain: `super::tree::kinetic`).
+#[inline(always)]
 pub(crate) fn kinetic_unchecked(model: &Model, data: &mut Data, q: &[f64], qd: &[f64]) -> f64 {
+    if model.is_chain() {
+        kinetic_chain(model, data, q, qd)
+    } else {
+        super::tree::kinetic(model, data, q, qd)
+    }
+}
+
+/// [`kinetic_unchecked`] of a chain.
+fn kinetic_chain(model: &Model, data: &mut Data, q: &[f64], qd: &[f64]) -> f64 {
     place_parent_frames(model, data, q);
     let mut v = Motion::zero();
     let mut t = 0.0;
@@ -43,8 +55,18 @@ pub(crate) fn kinetic_unchecked(model: &Model, data: &mut Data, q: &[f64], qd: &
     t
 }
 
-/// [`potential_energy`] without checks.
+/// [`potential_energy`] without checks (a model that is not a chain: `super::tree::potential`).
+#[inline(always)]
 pub(crate) fn potential_unchecked(model: &Model, data: &mut Data, q: &[f64]) -> f64 {
+    if model.is_chain() {
+        potential_chain(model, data, q)
+    } else {
+        super::tree::potential(model, data, q)
+    }
+}
+
+/// [`potential_unchecked`] of a chain.
+fn potential_chain(model: &Model, data: &mut Data, q: &[f64]) -> f64 {
     place_joints(model, data, q);
     let g = model.gravity();
     model

@@ -4,13 +4,16 @@
 //! Source: Golub and Van Loan, *Matrix Computations* (4th ed., 2013), sec. 4.2 (the Cholesky
 //! factorisation, column by column): `L_jj = sqrt(M_jj - sum_{k<j} L_jk^2)`, `L_ij = (M_ij - sum_{k<j} L_ik L_jk) / L_jj` for `i > j`.
 //! `M` comes from the CRBA (Featherstone 2008, Table 6.2) and `C qd + g` from the RNEA (Table 5.1);
-//! the CRBA route to `qdd` (Featherstone 2008, ch. 6) is an independent check on the ABA.
+//! the CRBA route to `qdd` (Featherstone 2008, ch. 6) is an independent check on the ABA, and the
+//! forward dynamics of a model with mimic joints (`tree/mimic.rs`). Both work for any model: `M`
+//! and the bias come from the dispatching `crba_unchecked` and `rnea_unchecked`.
 
 use crate::data::Data;
 use crate::error::{Error, Result};
 use crate::model::Model;
 
 use crate::math::cholesky_solve_in_place;
+use crate::spatial::Force;
 
 use super::crba::crba_unchecked;
 use super::rnea::{add_drive, rnea_unchecked};
@@ -40,19 +43,35 @@ pub fn forward_dynamics_crba(
     f_tool: Option<&[f64]>,
     qdd: &mut [f64],
 ) -> Result<()> {
-    let n = model.n();
     check_inputs(model, data, &[("q", q), ("qd", qd), ("tau", tau)])?;
     let w = check_wrench(f_tool)?;
-    check_out("qdd", qdd, n)?;
+    check_out("qdd", qdd, model.n())?;
+    forward_dynamics_unchecked(model, data, q, qd, tau, w.as_ref(), qdd)?;
+    check_result("qdd", qdd)
+}
+
+/// [`forward_dynamics_crba`] without input checks; fails only if `M` is not positive definite to
+/// double precision. For a model with mimic joints this is its forward dynamics (the reduced
+/// system, `tree/mimic.rs`): `M` and the bias are those of the independent coordinates.
+pub(crate) fn forward_dynamics_unchecked(
+    model: &Model,
+    data: &mut Data,
+    q: &[f64],
+    qd: &[f64],
+    tau: &[f64],
+    f_tool: Option<&Force>,
+    qdd: &mut [f64],
+) -> Result<()> {
     // b = RNEA(q, qd, 0, f_tool) = C qd + g + tau_f(qd) - J^T f_tool; the right-hand side is tau - b.
-    rnea_unchecked(model, data, q, Some(qd), None, w.as_ref(), qdd);
+    rnea_unchecked(model, data, q, Some(qd), None, f_tool, qdd);
     add_drive(model, Some(qd), None, qdd);
     for (x, t) in qdd.iter_mut().zip(tau) {
         *x = t - *x;
     }
+    // M qdd = tau - b, by the Cholesky factor of M.
     factorise(model, data, q)?;
-    cholesky_solve_in_place(&data.factor, n, qdd);
-    check_result("qdd", qdd)
+    cholesky_solve_in_place(&data.factor, model.n(), qdd);
+    Ok(())
 }
 
 /// [`inverse_mass_matrix`] without input checks.
@@ -70,7 +89,7 @@ pub(crate) fn minv_unchecked(
         col.iter_mut().for_each(|x| *x = 0.0);
         col[k] = 1.0;
         cholesky_solve_in_place(&data.factor, n, &mut col);
-        for (i, x) in col.iter().enumerate() {
+        for (i, x) in col[..n].iter().enumerate() {
             out[i * n + k] = *x;
         }
     }

@@ -1,4 +1,12 @@
-//! Rigid-body dynamics of serial chains: one algorithm a file (RNEA, CRBA, ABA, Coriolis, energy).
+//! Rigid-body dynamics of kinematic trees: one algorithm a file (RNEA, CRBA, ABA, Coriolis, energy).
+//!
+//! Each public entry point checks its inputs and then takes one branch on `Model::is_chain`: a
+//! serial chain (`λ(i) = i - 1`, no mimic joint, the tool on the last body) runs the chain kernels
+//! of this directory (constant-`n` copies, the low-rank ABA, the four-state batch lanes); any other
+//! model runs the tree algorithms of `tree/` on every joint, and a model with mimic joints is the
+//! reduced system of its independent coordinates (`q_full = G q + b`, `tau = G^T tau_full`, ...;
+//! the convention is stated in `tree/mimic.rs`). The `*_unchecked` functions the other modules call
+//! dispatch the same way, so no chain kernel ever runs on a tree.
 //!
 //! The equation of motion is `tau = M(q) qdd + C(q, qd) qd + g(q) + tau_f(qd) - J(q)^T f_tool`, with
 //!
@@ -26,6 +34,7 @@ pub mod energy;
 pub mod minv;
 pub mod reference;
 pub mod rnea;
+pub(crate) mod tree;
 
 pub use aba::aba;
 pub use coriolis::coriolis_matrix;
@@ -65,7 +74,7 @@ pub(crate) fn along(joint_type: JointType, x: f64) -> Motion {
     subspace(joint_type) * x
 }
 
-/// `X_i` at `q`: the pose of joint frame i in joint frame i-1 (frame 0 for the first),
+/// `X_i` at `q`: the pose of joint frame i in joint frame λ(i) (frame 0 for a root),
 /// `placement_i * Motion_z(q_i + offset_i)`.
 #[inline(always)]
 pub(crate) fn parent_frame(j: &Joint, q: f64) -> Se3 {
@@ -76,8 +85,8 @@ pub(crate) fn parent_frame(j: &Joint, q: f64) -> Se3 {
     }
 }
 
-/// Fills `data.parent_frames` (`X_i`, joint frame i in joint frame i-1) at `q`: all that the
-/// recursive algorithms need (they work in joint frames).
+/// Fills `data.parent_frames` (`X_i`, joint frame i in joint frame λ(i)) at `q` (one value a
+/// joint): all that the recursive algorithms need (they work in joint frames).
 #[inline]
 pub(crate) fn place_parent_frames(model: &Model, data: &mut Data, q: &[f64]) {
     place_frames(model, &mut data.parent_frames, q);
@@ -91,7 +100,8 @@ pub(crate) fn place_frames(model: &Model, frames: &mut [Se3], q: &[f64]) {
     }
 }
 
-/// Fills `data.parent_frames` (`X_i`) and `data.joint_frames` (`T_0_Ji`) at `q`.
+/// Fills `data.parent_frames` (`X_i`) and `data.joint_frames` (`T_0_Ji`) at `q`, for a chain (a
+/// tree: `tree::place_tree_joints`).
 #[inline]
 pub(crate) fn place_joints(model: &Model, data: &mut Data, q: &[f64]) {
     place_parent_frames(model, data, q);
@@ -164,7 +174,8 @@ pub(crate) fn gravity_acceleration(model: &Model) -> Motion {
 }
 
 /// A wrench given at the tool point P in base axes, as a spatial force on the last body in the last
-/// joint frame (about its origin), after [`place_parent_frames`].
+/// joint frame (about its origin), after [`place_parent_frames`], for a chain (a tree:
+/// `tree::tool_wrench_on_body`).
 #[inline]
 pub(crate) fn tool_wrench_in_last_frame(model: &Model, frames: &[Se3], w: &Force) -> Force {
     let t = last_joint_frame(frames);

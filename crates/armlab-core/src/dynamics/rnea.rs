@@ -1,5 +1,7 @@
 //! Inverse dynamics by the recursive Newton-Euler algorithm (RNEA), and its two special cases: the
-//! gravity torque `g(q)` and the bias `C(q, qd) qd + g(q)`.
+//! gravity torque `g(q)` and the bias `C(q, qd) qd + g(q)`. The kernel here is that of a serial
+//! chain; every other model (`!Model::is_chain()`) goes to the tree algorithm of
+//! `super::tree` (`tree/rnea.rs`), with mimic joints reduced as `tree/mimic.rs` describes.
 //!
 //! Source: Featherstone, *Rigid Body Dynamics Algorithms* (2008), Table 5.1, in its symbols, with
 //! spatial vectors linear first (`[v; w]`, `[f; n]`):
@@ -87,11 +89,15 @@ pub fn rnea_with(
     check_result("tau", tau)
 }
 
-/// Adds the drives' torques `armature_i qdd_i + tau_f,i(qd_i)` to `tau` (`None` means zeros).
-#[inline]
+/// Adds the drives' torques `armature_i qdd_i + tau_f,i(qd_i)` to `tau` (`None` means zeros); with
+/// mimic joints, those of every joint reduced, `G^T (armature G qdd + tau_f(G qd))`.
+#[inline(always)]
 pub(crate) fn add_drive(model: &Model, qd: Option<&[f64]>, qdd: Option<&[f64]>, tau: &mut [f64]) {
     if model.ideal_drives() {
         return;
+    }
+    if model.has_mimic() {
+        return add_coupled_drive(model, qd, qdd, tau);
     }
     for (i, j) in model.joints().iter().enumerate() {
         if let Some(qd) = qd {
@@ -100,6 +106,22 @@ pub(crate) fn add_drive(model: &Model, qd: Option<&[f64]>, qdd: Option<&[f64]>, 
         if let Some(qdd) = qdd {
             tau[i] += j.drive.armature() * qdd[i];
         }
+    }
+}
+
+/// [`add_drive`] with mimic joints: each joint's drive at its rate `m qd_k` and acceleration
+/// `m qdd_k` (`m` its multiplier, `k` its coordinate), its torque reduced onto `k` by `m`.
+#[inline(never)]
+fn add_coupled_drive(model: &Model, qd: Option<&[f64]>, qdd: Option<&[f64]>, tau: &mut [f64]) {
+    for (j, c) in model.joints().iter().zip(model.couplings()) {
+        let mut t = 0.0;
+        if let Some(qd) = qd {
+            t += j.drive.friction(c.multiplier * qd[c.index]);
+        }
+        if let Some(qdd) = qdd {
+            t += j.drive.armature() * c.multiplier * qdd[c.index];
+        }
+        tau[c.index] += c.multiplier * t;
     }
 }
 
@@ -121,9 +143,29 @@ pub fn bias(model: &Model, data: &mut Data, q: &[f64], qd: &[f64], out: &mut [f6
     check_result("bias", out)
 }
 
-crate::cpu::multiversion! {
-/// [`rnea`] without checks; `None` for `qd` or `qdd` means zeros.
+/// [`rnea`] without checks and without the drives; `None` for `qd` or `qdd` means zeros. A chain
+/// takes the chain kernel below, any other model (a tree, mimic joints, the tool on an inner body)
+/// the tree algorithm (`super::tree::rnea`).
+#[inline(always)]
 pub(crate) fn rnea_unchecked(
+    model: &Model,
+    data: &mut Data,
+    q: &[f64],
+    qd: Option<&[f64]>,
+    qdd: Option<&[f64]>,
+    f_tool: Option<&Force>,
+    tau: &mut [f64],
+) {
+    if model.is_chain() {
+        rnea_chain_unchecked(model, data, q, qd, qdd, f_tool, tau)
+    } else {
+        super::tree::rnea(model, data, q, qd, qdd, f_tool, tau)
+    }
+}
+
+crate::cpu::multiversion! {
+/// [`rnea_unchecked`] of a chain (`model.is_chain()`).
+fn rnea_chain_unchecked(
     model: &Model,
     data: &mut Data,
     q: &[f64],
