@@ -1,6 +1,11 @@
 //! Generators and small helpers shared by the integration tests: DH rows written in one line and
-//! random rows for the property tests. Each test binary uses a part of them.
+//! random rows for the property tests, random trees ([`trees`]), numerical helpers ([`numeric`])
+//! and one-line calls of the dynamics ([`calls`]). Each test binary uses a part of them.
 #![allow(dead_code)]
+
+pub mod calls;
+pub mod numeric;
+pub mod trees;
 
 use armlab_core::{DhRow, JointType};
 use proptest::prelude::*;
