@@ -75,7 +75,8 @@ class Controller(ABC):
 @dataclass
 class PD(Controller):
     """Independent-joint PD with gains ``kp`` (N/m or N m/rad) and ``kd`` (N s/m or N m s/rad), (n,)
-    each or a scalar for all joints; ``derivative`` is one of :data:`DERIVATIVES`.
+    each (one per independent coordinate: a mimic joint follows its source and has no gain of its
+    own) or a scalar for all joints; ``derivative`` is one of :data:`DERIVATIVES`.
     ``PD.from_robot(robot)`` uses the model's default gains (``[controller.pd]``)."""
 
     kp: Any
@@ -134,6 +135,13 @@ class PDGravity(Controller):
     kp: Any
     kd: Any
     derivative: str = "velocity"
+
+    @classmethod
+    def from_robot(cls, robot: Any, derivative: str = "velocity") -> PDGravity:
+        """The model's default PD gains (``[controller.pd]``, (n,) each: one per independent
+        coordinate, a mimic joint has none) with gravity compensation."""
+        pd = PD.from_robot(robot)
+        return cls(pd.kp, pd.kd, derivative)
 
     def spec(self, robot):
         return {
