@@ -23,8 +23,10 @@ use proptest::prelude::*;
 
 mod common;
 use common::calls::*;
-use common::numeric::{axpy, condition, derivative, dot, mat_vec, max_diff, scale};
-use common::trees::{tree_strategy, tree_strategy_in, Build, Tree};
+use common::numeric::{
+    axpy, condition, congruence, derivative, dot, mat_vec, matrix, max_diff, scale,
+};
+use common::trees::{sample_tree, tree_strategy, tree_strategy_in, Build, Tree};
 
 const IDEAL: Build = Build {
     mimic: false,
@@ -44,11 +46,6 @@ fn pick(t: &Tree, mimic: bool) -> (Model, Vec<f64>, Vec<f64>, Vec<f64>) {
     let model = t.model(if mimic { MIMIC } else { DRIVEN });
     let (q, qd, x) = state(t, &model);
     (model, q, qd, x)
-}
-
-/// `A` (n x n, row-major) as nalgebra's matrix.
-fn matrix(a: &[f64], n: usize) -> nalgebra::DMatrix<f64> {
-    nalgebra::DMatrix::from_row_slice(n, n, a)
 }
 
 // ------------------------------------------------------------------------------------------------
@@ -241,24 +238,6 @@ proptest! {
 // ------------------------------------------------------------------------------------------------
 // mimic joints: the reduced system of the full tree
 
-/// `G` (nb x n) of a model, row-major.
-fn coupling_matrix(m: &Model) -> Vec<f64> {
-    let n = m.n();
-    let mut g = vec![0.0; m.nb() * n];
-    for (j, c) in m.couplings().iter().enumerate() {
-        g[j * n + c.index] = c.multiplier;
-    }
-    g
-}
-
-/// `G^T A G` for an nb x nb row-major `A`, written as the matrix product.
-fn congruence(m: &Model, a: &[f64]) -> Vec<f64> {
-    let (n, nb) = (m.n(), m.nb());
-    let g = nalgebra::DMatrix::from_row_slice(nb, n, &coupling_matrix(m));
-    let r = g.transpose() * nalgebra::DMatrix::from_row_slice(nb, nb, a) * g;
-    r.transpose().as_slice().to_vec()
-}
-
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(128))]
 
@@ -377,22 +356,6 @@ proptest! {
 
 // ------------------------------------------------------------------------------------------------
 // batches, the random trees themselves, bad input
-
-/// A random tree from a fixed seed: the first of `joints` joints with a mimic coupling that leaves
-/// `n < nb` when `mimic`.
-fn sample_tree(joints: std::ops::Range<usize>, mimic: bool) -> Tree {
-    use proptest::strategy::ValueTree;
-    let mut runner = proptest::test_runner::TestRunner::deterministic();
-    loop {
-        let t = tree_strategy_in(joints.clone(), false)
-            .new_tree(&mut runner)
-            .unwrap()
-            .current();
-        if !mimic || t.n_mimic() < t.joints.len() {
-            return t;
-        }
-    }
-}
 
 /// Every batch entry point on `spread.len()` states around `(q, qd, x)` equals the one-state
 /// calls bit for bit: RNEA with and without drives, with one wrench and one a row, g, bias, M,
@@ -599,4 +562,28 @@ fn bad_input_is_an_error_not_a_panic() {
     assert!(batch::rnea_batch(&model, &qs, &qs, &qs, Some(&[0.0; 7]), &mut ob[..3 * n]).is_err());
     // The workspace still works after all that.
     dyn_::rnea(&model, &mut d, &ok, &ok, &ok, None, &mut out).unwrap();
+}
+
+/// The AVX2 copies of the tree kernels give the baseline copies' results bit for bit (RNEA with
+/// the tool wrench, M, C, ABA, on trees and mimic trees; on a CPU without AVX2 both runs use the
+/// baseline). The switch is global, but the two copies agree by design, so the other tests of this
+/// binary running meanwhile see the same numbers.
+#[test]
+fn avx2_and_baseline_agree_on_trees() {
+    let results = |m: &Model, t: &Tree| -> Vec<u64> {
+        let (q, qd, x) = state(t, m);
+        let mut all = rnea(m, &q, &qd, &x, Some(&t.wrench));
+        all.extend(mass(m, &q));
+        all.extend(coriolis(m, &q, &qd));
+        all.extend(aba(m, &q, &qd, &x, Some(&t.wrench)));
+        all.iter().map(|v| v.to_bits()).collect()
+    };
+    for (joints, mimic) in [(3..6, false), (6..10, false), (4..10, true)] {
+        let t = sample_tree(joints, mimic);
+        let m = t.model(if mimic { MIMIC } else { DRIVEN });
+        armlab_core::cpu::set_baseline_only(true);
+        let baseline = results(&m, &t);
+        armlab_core::cpu::set_baseline_only(false);
+        assert_eq!(baseline, results(&m, &t));
+    }
 }

@@ -1,5 +1,6 @@
 //! Numerical helpers of the property tests: scales, differences, finite differences, conditioning.
 
+use armlab_core::Model;
 use nalgebra::{DMatrix, SymmetricEigen};
 
 /// `1 + max |x_i|`: the scale a tolerance is relative to.
@@ -54,4 +55,27 @@ pub fn condition(m: &[f64], n: usize) -> f64 {
         .iter()
         .fold((f64::INFINITY, 0.0f64), |(l, h), v| (l.min(*v), h.max(*v)));
     hi / lo
+}
+
+/// `A` (n x n, row-major) as nalgebra's matrix.
+pub fn matrix(a: &[f64], n: usize) -> nalgebra::DMatrix<f64> {
+    nalgebra::DMatrix::from_row_slice(n, n, a)
+}
+
+/// `G` (nb x n) of a model, row-major.
+pub fn coupling_matrix(m: &Model) -> Vec<f64> {
+    let n = m.n();
+    let mut g = vec![0.0; m.nb() * n];
+    for (j, c) in m.couplings().iter().enumerate() {
+        g[j * n + c.index] = c.multiplier;
+    }
+    g
+}
+
+/// `G^T A G` for an nb x nb row-major `A`, written as the matrix product.
+pub fn congruence(m: &Model, a: &[f64]) -> Vec<f64> {
+    let (n, nb) = (m.n(), m.nb());
+    let g = nalgebra::DMatrix::from_row_slice(nb, n, &coupling_matrix(m));
+    let r = g.transpose() * nalgebra::DMatrix::from_row_slice(nb, nb, a) * g;
+    r.transpose().as_slice().to_vec()
 }

@@ -268,3 +268,19 @@ pub fn tree_strategy_in(
 pub fn tree_strategy() -> impl Strategy<Value = Tree> {
     tree_strategy_in(1..10, false)
 }
+
+/// A random tree from a fixed seed: the first of `joints` joints with a mimic coupling that leaves
+/// `n < nb` when `mimic`.
+pub fn sample_tree(joints: std::ops::Range<usize>, mimic: bool) -> Tree {
+    use proptest::strategy::ValueTree;
+    let mut runner = proptest::test_runner::TestRunner::deterministic();
+    loop {
+        let t = tree_strategy_in(joints.clone(), false)
+            .new_tree(&mut runner)
+            .unwrap()
+            .current();
+        if !mimic || t.n_mimic() < t.joints.len() {
+            return t;
+        }
+    }
+}
