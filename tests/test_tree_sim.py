@@ -22,6 +22,7 @@ import armlab
 from armlab.io import toml
 from armlab.model.parts import Frame, Link, general_joint, pose_matrix
 from armlab.model.robot import Robot
+from armlab.sim import scenarios
 from armlab.sim.simulate import INTEGRATORS
 from armlab.study import Experiment, Perturbation, build_robot
 from helpers.robot_data import PANDA, UR5, erd
@@ -54,7 +55,7 @@ def branching_tree() -> Robot:
         name="branching", convention="general", joints=joints, links=links,
         parents=[-1, 0, 0, 1, 0], mimic={"f2": ("f1", -1.0, 0.0)},
         frames=[Frame("pad", "c", pose_matrix((0, 0, 0.04), (0, 0, 0)))],
-        tool=pose_matrix((0, 0, 0.15)), tool_link="d",
+        tool=pose_matrix((0.05, 0.15, 0)), tool_link="d",
         gains={"pd": {"kp": [60.0, 40.0, 30.0, 8.0], "kd": [8.0, 5.0, 2.0, 1.0]}},
         poses={"home": [0.3, 0.4, 0.01, -0.2]},
     )  # fmt: skip
@@ -339,3 +340,29 @@ def test_monte_carlo_with_friction_on_a_tree(tree):
     row = mc.rows[0]
     assert [f"viscous_{k}" in row for k in range(1, 6)] == [True] * 4 + [False]
     assert [f"mass_scale_{k}" in row for k in range(1, 6)] == [True] * 5
+
+
+def test_tuning_the_gains_of_a_tree(tree):
+    res = armlab.tune(
+        tree, "pd_gravity", experiment=Experiment(duration=0.5), generations=2, population=8,
+        seed=1,
+    )  # fmt: skip
+    assert res.gains["kp"].shape == (tree.n,) and res.gains["kd"].shape == (tree.n,)
+    assert res.value <= res.initial_value
+    assert res.metrics.joint_names == tree.joint_names
+
+
+def test_a_cartesian_line_on_a_tree(tree):
+    q0 = tree.pose("home")
+    p0 = tree.fk(q0)[:3, 3]
+    p1 = p0 + [0.0, 0.0, 0.02]
+    ref = scenarios.cartesian_line(tree, p0, p1, q0, samples=20)
+    assert ref.q.shape == (20, tree.n)
+    p = tree.fk(ref.q)[:, :3, 3]
+    np.testing.assert_allclose(p[:, :2], np.tile(p0[:2], (20, 1)), atol=1e-8)
+    ctrl = armlab.ComputedTorque.from_bandwidth(20.0)
+    traj = armlab.simulate(tree, ctrl, ref, q0=q0, duration=1.2)
+    np.testing.assert_allclose(traj.tool_position[-1], p1, atol=1e-5)
+    line = (traj.tool_position - p0) @ (p1 - p0) / 0.02**2
+    off = traj.tool_position - p0 - np.outer(line, p1 - p0)
+    assert np.abs(off).max() < 1e-4  # the tool stays on the segment
