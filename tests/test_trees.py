@@ -466,3 +466,32 @@ def test_urdf_tree_reading_and_its_errors():
     )
     with pytest.raises(armlab.ParseError, match=r"2 root links \('r', 's'\): expected one tree"):
         armlab.io.urdf.load_urdf(two_roots)
+
+
+@pytest.mark.parametrize("name", ["y", "gripper", "ur"])
+def test_a_payload_on_any_frame_adds_its_weight_through_that_frames_jacobian(name):
+    """A point mass m at the origin of frame F adds -J_F[:3]^T (m g) to g(q) (the weight acting
+    through F's linear Jacobian), for every moving frame of the tree; the tool is the default frame,
+    and the base (or a frame on it) refuses a payload."""
+    robot = ROBOTS[name]()
+    q = robot.random_q(seed=4)
+    m = 0.7
+    for frame in robot.frames:
+        on_base = frame == robot.base_name or any(
+            f.name == frame and f.parent == robot.base_name for f in robot.extra_frames
+        )
+        if on_base:
+            with pytest.raises(armlab.ModelError, match="does not move"):
+                robot.with_payload(m, frame=frame)
+            continue
+        heavy = robot.with_payload(m, frame=frame)
+        jv = robot.jacobian(q, frame)[:3]
+        want = robot.gravity(q) - jv.T @ (m * robot.gravity_vector)
+        np.testing.assert_allclose(heavy.gravity(q), want, rtol=1e-12, atol=1e-12, err_msg=frame)
+        np.testing.assert_array_equal(heavy.fk_all(q), robot.fk_all(q))
+    np.testing.assert_array_equal(
+        robot.with_payload(m).mass_matrix(q),
+        robot.with_payload(m, frame=robot.tool_name).mass_matrix(q),
+    )
+    with pytest.raises(armlab.ModelError, match="no frame named 'wrist'"):
+        robot.with_payload(m, frame="wrist")

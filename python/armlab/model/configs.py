@@ -13,6 +13,8 @@ import numpy as np
 
 from armlab import _arrays
 from armlab.errors import ModelError, did_you_mean
+from armlab.model import design as _design
+from armlab.model.parts import Link, payload_mass_properties
 
 if TYPE_CHECKING:
     from armlab.model.robot import Robot
@@ -80,3 +82,49 @@ def step_experiment(robot: Robot, name: str) -> dict[str, Any]:
         duration=e["duration"],
         dt=e["dt"],
     )
+
+
+def frame_on_link(robot: Robot, frame: str | None) -> tuple[int, np.ndarray]:
+    """The link (index into ``robot.links``) that carries ``frame`` (a name of ``robot.frames``;
+    None: the tool) and the frame's pose (4, 4) in that link's frame, from the description."""
+    if frame is None or frame == robot.tool_name:
+        return robot.link_names.index(robot.tool_link), np.asarray(robot.tool, dtype=float)
+    if frame in robot.link_names:
+        return robot.link_names.index(frame), np.eye(4)
+    for f in robot.extra_frames:
+        if f.name == frame:
+            if f.parent not in robot.link_names:
+                raise ModelError(
+                    f"{robot.name}: frame {frame!r} is fixed to the base, which does not move: "
+                    "a payload there changes no dynamics"
+                )
+            return robot.link_names.index(f.parent), np.asarray(f.pose, dtype=float)
+    if frame == robot.base_name:
+        raise ModelError(
+            f"{robot.name}: the base does not move: a payload there changes no dynamics"
+        )
+    hint = did_you_mean(frame, robot.frames)
+    raise ModelError(
+        f"{robot.name}: no frame named {frame!r}{hint}; frames: {', '.join(robot.frames)}"
+    )
+
+
+def links_with_payload(
+    robot: Robot, mass: float, com: Any, inertia: Any, frame: str | None
+) -> list[Link]:
+    """``robot.links`` with a payload (see ``Robot.with_payload``) merged into the link carrying
+    ``frame`` by the parallel-axis theorem."""
+    payload = payload_mass_properties(mass, com, inertia)
+    if not robot.has_inertia:
+        raise ModelError(f"{robot.name}: a kinematics-only robot cannot carry a payload")
+    k, pose = frame_on_link(robot, frame)
+    r, t = pose[:3, :3], pose[:3, 3]
+    link = robot.links[k]
+    total = _design.combine(
+        [
+            _design.MassProperties(link.mass, link.com, link.inertia),
+            _design.MassProperties(payload.mass, r @ payload.com + t, r @ payload.inertia @ r.T),
+        ]
+    )
+    merged = Link(link.name, total.mass, np.array(total.com), np.array(total.inertia), link.shapes)
+    return [*robot.links[:k], merged, *robot.links[k + 1 :]]

@@ -30,7 +30,7 @@ from armlab.model import description as _description
 from armlab.model import design as _design
 from armlab.model import tree as _tree
 from armlab.model.compiled import CompiledMethod, bind_compiled
-from armlab.model.parts import DRIVE_DEFAULTS, Frame, Joint, Link, payload_mass_properties
+from armlab.model.parts import DRIVE_DEFAULTS, Frame, Joint, Link
 
 __all__ = ["CONVENTIONS", "DEFAULT_GRAVITY", "Robot"]
 
@@ -309,30 +309,20 @@ class Robot:
         (absolute)."""
         return _description.same(self.to_dict(), other.to_dict(), tol)
 
-    def with_payload(self, mass: float, com: Any = (0.0, 0.0, 0.0), inertia: Any = None) -> Robot:
-        """The same robot carrying a rigid payload fixed to the tool: ``mass`` (kg, > 0) with its
-        centre of mass ``com`` (3,) m in the tool frame P and ``inertia`` (3, 3) kg m^2 about that
-        centre in tool axes (default: a point mass). The payload is merged into the tool's link by the
-        parallel-axis theorem, so every dynamics method sees it. Returns a new robot."""
-        payload = payload_mass_properties(mass, com, inertia)
-        if not self.has_inertia:
-            raise ModelError(f"{self.name}: a kinematics-only robot cannot carry a payload")
-        r, t = self.tool[:3, :3], self.tool[:3, 3]
-        k = self.tree.tool_index
-        last = self.links[k]
-        total = _design.combine(
-            [
-                _design.MassProperties(last.mass, last.com, last.inertia),
-                _design.MassProperties(
-                    payload.mass, r @ payload.com + t, r @ payload.inertia @ r.T
-                ),
-            ]
-        )
-        merged = Link(
-            last.name, total.mass, np.array(total.com), np.array(total.inertia), last.shapes, True
-        )
-        links = [*self.links[:k], merged, *self.links[k + 1 :]]
-        return self._replaced(links=links)
+    def with_payload(
+        self,
+        mass: float,
+        com: Any = (0.0, 0.0, 0.0),
+        inertia: Any = None,
+        *,
+        frame: str | None = None,
+    ) -> Robot:
+        """The same robot carrying a rigid payload fixed to ``frame`` (a name of ``robot.frames``;
+        None: the tool): ``mass`` (kg, > 0) with its centre of mass ``com`` (3,) m in that frame and
+        ``inertia`` (3, 3) kg m^2 about that centre in its axes (default: a point mass). The payload
+        is merged into the link carrying the frame by the parallel-axis theorem, so every dynamics
+        method sees it. Returns a new robot."""
+        return self._replaced(links=_configs.links_with_payload(self, mass, com, inertia, frame))
 
     def to_convention(self, convention: str) -> Robot:
         """The same robot described in the other DH convention, with identical tool kinematics.
