@@ -22,8 +22,9 @@
 //!                 for i < j:   C_ij = S_i^T f1;   C_ji = Sdot_i^T f2 + S_i^T f3
 //! ```
 //!
-//! which is the paper's O(n d) recursion for a chain (any other model: `tree/coriolis.rs`). `C qd = sum_k J_k^T (I_k Jdot_k qd + v_k ×*
-//! I_k v_k)` because `B v = v ×* I v`, and `C + C^T = Mdot` because `B + B^T = v×* I - I v× = Idot`.
+//! which is the paper's O(n d) recursion for a chain (any other model: `tree/coriolis.rs`).
+//! `C qd = sum_k J_k^T (I_k Jdot_k qd + v_k ×* I_k v_k)` because `B v = v ×* I v`, and
+//! `C + C^T = Mdot` because `B + B^T = v×* I - I v× = Idot`.
 
 use crate::data::Data;
 use crate::error::Result;
