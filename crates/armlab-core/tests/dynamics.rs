@@ -25,6 +25,7 @@ use nalgebra::{DMatrix, Rotation3, SymmetricEigen, Unit};
 use proptest::prelude::*;
 
 mod common;
+use common::trees::drive_strategy;
 use common::{row, row_strategy};
 
 // ------------------------------------------------------------------------------------------------
@@ -154,29 +155,6 @@ fn case_strategy_in(joints: std::ops::Range<usize>) -> impl Strategy<Value = Cas
                 },
             )
     })
-}
-
-fn drive_strategy() -> impl Strategy<Value = Drive> {
-    (
-        0.0f64..5.0,
-        0.0f64..3.0,
-        1e-3f64..0.5,
-        0.0f64..2.0,
-        1e-3f64..1.0,
-        0.0f64..1e-3,
-        1.0f64..100.0,
-    )
-        .prop_map(
-            |(viscous, coulomb, cv, stribeck, sv, rotor_inertia, gear_ratio)| Drive {
-                viscous,
-                coulomb,
-                coulomb_velocity: cv,
-                stribeck,
-                stribeck_velocity: sv,
-                rotor_inertia,
-                gear_ratio,
-            },
-        )
 }
 
 /// A random chain with random drives (friction and rotor inertia) on every joint.
