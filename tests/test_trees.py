@@ -495,3 +495,35 @@ def test_a_payload_on_any_frame_adds_its_weight_through_that_frames_jacobian(nam
     )
     with pytest.raises(armlab.ModelError, match="no frame named 'wrist'"):
         robot.with_payload(m, frame="wrist")
+
+
+@pytest.mark.parametrize("name", ["y", "gripper", "ur"])
+def test_wrench_torques_on_any_frame(name):
+    """At the tool, J^T w equals the core's own tool wrench in the RNEA (two routes); on every
+    frame, the weight of a point mass held there (w = [m g; 0]) is what a payload on that frame
+    adds to g(q); batches equal rows; bad wrenches are refused."""
+    robot = ROBOTS[name]()
+    q, qd, qdd = robot.random_q(seed=5), RNG.uniform(-1, 1, robot.n), RNG.uniform(-1, 1, robot.n)
+    w = RNG.uniform(-5, 5, 6)
+    np.testing.assert_allclose(
+        robot.rnea(q, qd, qdd, w),
+        robot.rnea(q, qd, qdd) - robot.wrench_torques(q, w),
+        rtol=1e-12,
+        atol=1e-12,
+    )
+    m = 0.4
+    weight = np.concatenate([m * robot.gravity_vector, np.zeros(3)])
+    for frame in robot.frames[1:]:
+        if any(f.name == frame and f.parent == robot.base_name for f in robot.extra_frames):
+            continue
+        got = robot.gravity(q) - robot.wrench_torques(q, weight, frame)
+        want = robot.with_payload(m, frame=frame).gravity(q)
+        np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-12, err_msg=frame)
+    qs = robot.random_q(3, seed=6)
+    ws = RNG.uniform(-1, 1, (3, 6))
+    rows = [robot.wrench_torques(qs[k], ws[k], robot.frames[1]) for k in range(3)]
+    np.testing.assert_allclose(robot.wrench_torques(qs, ws, robot.frames[1]), rows, rtol=0, atol=0)
+    with pytest.raises(armlab.ArgumentError, match="wrench: expected shape"):
+        robot.wrench_torques(q, np.zeros(5))
+    with pytest.raises(armlab.ShapeError, match="wrench"):
+        robot.wrench_torques(q, [np.nan] * 6)

@@ -25,6 +25,7 @@ if TYPE_CHECKING:
     from armlab.model.robot import Robot
 
 __all__ = [
+    "wrench_torques",
     "singular_values",
     "condition_number",
     "pose_error",
@@ -42,6 +43,31 @@ def _rows(axes: str) -> slice:
         return _AXES[axes]
     except KeyError:
         raise ArgumentError(f"axes: expected 'all', 'trans' or 'rot', got {axes!r}") from None
+
+
+def wrench_torques(robot: Robot, q: Any, wrench: Any, frame: str | int | None = None) -> np.ndarray:
+    """The joint torques ``J_F(q)^T w`` that a wrench ``w = [f; n]`` (6,) (N, N m) applied by the
+    environment at the origin of frame ``frame`` (a name of ``robot.frames``; None: the tool), in
+    base axes with the moment about that origin, exerts on the coordinates: (n,), or (N, n) for
+    ``q`` (N, n) (``w`` then (6,) or (N, 6)). ``J_F`` is the frame's base Jacobian
+    (:meth:`Robot.jacobian`), so the principle of virtual work gives the torque. The inverse dynamics
+    with that wrench is ``robot.rnea(q, qd, qdd) - wrench_torques(robot, q, w, frame)`` (for the tool,
+    ``robot.rnea(q, qd, qdd, w)``), the forward dynamics ``robot.forward_dynamics(q, qd, tau +
+    wrench_torques(...))``.
+
+    >>> import armlab, numpy as np
+    >>> robot = armlab.load("prrr")
+    >>> q, w = robot.pose("home"), np.array([0.0, 0.0, -20.0, 0.0, 0.0, 0.0])
+    >>> z = np.zeros(4)
+    >>> bool(np.allclose(robot.rnea(q, z, z, w), robot.rnea(q, z, z) - wrench_torques(robot, q, w)))
+    True
+    """
+    j = robot.jacobian(q, frame)
+    w = np.asarray(wrench, dtype=float)
+    if w.shape not in ((6,), (*j.shape[:-2], 6)):
+        raise ArgumentError(f"wrench: expected shape (6,) or {(*j.shape[:-2], 6)}, got {w.shape}")
+    _arrays.check_finite(w, "wrench")
+    return np.einsum("...ij,...i->...j", j, np.broadcast_to(w, (*j.shape[:-2], 6)))
 
 
 def singular_values(

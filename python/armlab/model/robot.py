@@ -425,6 +425,11 @@ class Robot:
         """Tool pose in the world frame, ``base @ T_0_P``: (4, 4) or (N, 4, 4)."""
         return self.base @ self.fk(q)
 
+    def wrench_torques(self, q: Any, wrench: Any, frame: str | int | None = None) -> np.ndarray:
+        """``J_F(q)^T w``: the joint torques of a wrench (6,) on frame ``frame`` (None: the tool),
+        (n,) or (N, n); see :func:`armlab.kinematics.wrench_torques`."""
+        return _kinematics.wrench_torques(self, q, wrench, frame)
+
     def manipulability(self, q: Any, axes: str = "all") -> np.ndarray | float:
         """Yoshikawa's manipulability measure (Yoshikawa 1985): the product of the singular values of
         the base Jacobian's rows chosen by ``axes`` ("all", "trans" or "rot"), i.e.
