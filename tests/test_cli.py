@@ -231,3 +231,25 @@ def test_info_of_a_tree_names_parents_mimic_joints_and_frames():
     finger2 = d["joints"][8]
     assert finger2["mimic"] == {"joint": "panda_finger_joint1", "multiplier": 1.0, "offset": 0.0}
     assert [j["parent"] for j in d["joints"]][7:] == ["panda_link7", "panda_link7"]
+
+
+def test_fk_and_ik_of_a_named_frame():
+    """--frame: fk reports that frame's pose and Jacobian (as the API gives them); ik solves for
+    it numerically, only its path moving, and the frame reaches the target; an unknown frame is a
+    clear error listing the frames."""
+    robot = armlab.load("prrr")
+    r = run("fk", "prrr", "--pose", "home", "--frame", "forearm", "--json")
+    assert r.exit_code == 0, r.output
+    d = json.loads(r.output)
+    q = robot.pose("home")
+    np.testing.assert_allclose(d["tool_pose"], robot.fk(q, "forearm"), atol=1e-12)
+    np.testing.assert_allclose(d["jacobian_base"], robot.jacobian(q, "forearm"), atol=1e-12)
+    assert d["frame"] == "forearm"
+    target = robot.fk([0.2, 0.7, -0.4, 0.0], "forearm")[:3, 3]
+    r = run("ik", "prrr", "--position", *map(str, target), "--frame", "forearm", "--json")
+    assert r.exit_code == 0, r.output
+    d = json.loads(r.output)
+    assert d["success"] and d["frame"] == "forearm"
+    np.testing.assert_allclose(robot.fk(d["q"], "forearm")[:3, 3], target, atol=1e-8)
+    r = run("fk", "prrr", "--pose", "home", "--frame", "wrist")
+    assert r.exit_code == 2 and "no frame 'wrist'" in r.output and "forearm" in r.output

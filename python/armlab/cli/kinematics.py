@@ -44,21 +44,22 @@ def _unit(joint_type: str) -> str:
     return "m" if joint_type == "prismatic" else "rad"
 
 
-def fk_dict(robot: armlab.Robot, q: np.ndarray) -> dict[str, Any]:
-    """What ``armlab fk`` reports, in SI units."""
-    t = robot.fk(q)
-    j = robot.jacobian(q)
-    s = singular_values(robot, q)
+def fk_dict(robot: armlab.Robot, q: np.ndarray, frame: str | None = None) -> dict[str, Any]:
+    """What ``armlab fk`` reports, in SI units: for the tool, or for the named ``frame``."""
+    t = robot.fk(q, frame)
+    j = robot.jacobian(q, frame)
+    s = singular_values(robot, q, frame=frame)
     rpy = rpy_of(t)
     return dict(
         q=q,
+        frame=frame or robot.tool_name,
         tool_pose=t,
         position_m=t[:3, 3],
         rpy_rad=rpy,
         rpy_deg=np.degrees(rpy),
         jacobian_base=j,
         manipulability=float(np.prod(s)),
-        manipulability_position=robot.manipulability(q, axes="trans"),
+        manipulability_position=float(np.prod(singular_values(robot, q, "trans", frame))),
         singular_values=s,
         condition_number=float(s[0] / s[-1]) if s[-1] > 0 else math.inf,
         limit_violations=robot.check_limits(q),
@@ -107,10 +108,15 @@ def fk(
         str, typer.Option("--pose", help="Use a named pose of the model instead of --q.")
     ] = None,
     as_json: Annotated[bool, typer.Option("--json", help=JSON_HELP)] = False,
+    frame: Annotated[
+        str | None,
+        typer.Option("--frame", help="A named frame (armlab info lists them) instead of the tool."),
+    ] = None,
 ) -> None:
     """Forward kinematics: the tool pose T_0_P (matrix, position, roll-pitch-yaw), the geometric
-    Jacobian in base axes (linear rows first) and the manipulability."""
+    Jacobian in base axes (linear rows first) and the manipulability; --frame for any named frame."""
     r = load_robot(robot)
+    _check_frame(r, frame)
     if pose is not None:
         try:
             qv = r.pose(pose)
@@ -119,13 +125,19 @@ def fk(
     else:
         qv = _joint_values(ctx, q, r, deg)
     try:
-        out = fk_dict(r, qv)
+        out = fk_dict(r, qv, frame)
     except ArmlabError as e:
         fail(str(e))
     if as_json:
         print_json(out)
         return
     print_fk(r, out)
+
+
+def _check_frame(r: armlab.Robot, frame: str | None) -> None:
+    """Refuses a --frame the robot does not have, listing its frames."""
+    if frame is not None and frame not in r.frames:
+        fail(f"--frame: {r.name} has no frame {frame!r}; its frames: {', '.join(r.frames)}")
 
 
 def print_fk(r: armlab.Robot, out: dict[str, Any]) -> None:
@@ -135,11 +147,14 @@ def print_fk(r: armlab.Robot, out: dict[str, Any]) -> None:
     console.print("q: " + ", ".join(parts), highlight=False)
     for msg in out["limit_violations"]:
         console.print(f"[yellow]warning:[/] {msg}", highlight=False)
-    console.print(matrix_table("Tool pose T_0_P (m)", out["tool_pose"]))
+    tool = out["frame"] == r.tool_name
+    title = "Tool pose T_0_P (m)" if tool else f"Pose of frame {out['frame']}, T_0_F (m)"
+    console.print(matrix_table(title, out["tool_pose"]))
     print_pose_line(out["tool_pose"])
     console.print(
         matrix_table(
-            "Jacobian in base axes, J (6 x n): \\[v; w] = J qd",
+            "Jacobian in base axes, J (6 x n): \\[v; w] = J qd"
+            + ("" if tool else f" (frame {out['frame']})"),
             out["jacobian_base"],
             cols=list(r.joint_names),
             rows=["vx", "vy", "vz", "wx", "wy", "wz"],
@@ -271,11 +286,17 @@ def _solve_position(
             "a position target of a PRRR-family arm needs one more scalar: --theta4, "
             "--theta3 or --tilt (or --numeric for a least-squares position solve)"
         )
-    t = np.eye(4)
-    t[:3, 3] = target
     return robot.ik_numeric(
-        t, task="position", seed=seed, attempts=attempts, tol=tol, all_solutions=True
-    )
+        _position_pose(target), task="position", seed=seed, attempts=attempts, tol=tol,
+        all_solutions=True,
+    )  # fmt: skip
+
+
+def _position_pose(position: np.ndarray) -> np.ndarray:
+    """A (4, 4) target whose translation is ``position`` (3,) m (for position tasks)."""
+    t = np.eye(4)
+    t[:3, 3] = position
+    return t
 
 
 def ik_dict(
@@ -288,10 +309,20 @@ def ik_dict(
     seed: int,
     attempts: int,
     tol: float,
+    frame: str | None = None,
 ) -> tuple[dict[str, Any], Any]:
-    """What ``armlab ik`` reports (SI units) and the result it comes from."""
+    """What ``armlab ik`` reports (SI units) and the result it comes from; ``frame``: IK of that
+    named frame (numeric) instead of the tool."""
     closed = robot.ik_family is not None
-    if kind == "position":
+    if frame is not None:
+        if fixed:
+            fail(f"--{next(iter(fixed))} applies to the tool of a PRRR-family arm, not to --frame")
+        goal = _position_pose(target) if kind == "position" else target
+        res = robot.ik_numeric(
+            goal, task=task or kind, seed=seed, attempts=attempts, tol=tol, all_solutions=True,
+            frame=frame,
+        )  # fmt: skip
+    elif kind == "position":
         res = _solve_position(robot, target, fixed, numeric, seed, attempts, tol)
     elif numeric or not closed:
         res = robot.ik_numeric(
@@ -303,6 +334,7 @@ def ik_dict(
         res = robot.ik(target, tol=tol)
     out = dict(
         robot=robot.name,
+        frame=frame or robot.tool_name,
         target_kind=kind,
         target=target,
         fixed=fixed,
@@ -350,16 +382,23 @@ def ik_command(
         float, typer.Option("--tol", help="Tolerance: m for position, rad for orientation.")
     ] = 1e-9,
     as_json: Annotated[bool, typer.Option("--json", help=JSON_HELP)] = False,
+    frame: Annotated[
+        str | None,
+        typer.Option(
+            "--frame", help="Solve for this named frame (numeric IK; only its path moves)."
+        ),
+    ] = None,
 ) -> None:
     """Inverse kinematics: every solution with its position and orientation residual, and the
-    verdict. Uses the closed form where the arm has one (the PRRR family), numeric IK otherwise.
-    Exit code 0 when a solution within the joint limits reproduces the target, 1 when none does,
-    2 for bad input."""
+    verdict. Uses the closed form where the arm has one (the PRRR family), numeric IK otherwise
+    (and for --frame). Exit code 0 when a solution within the joint limits reproduces the target, 1
+    when none does, 2 for bad input."""
     r = load_robot(robot)
+    _check_frame(r, frame)
     kind, target = ik_target(r, pose, matrix, position, deg)
     fixed = _fixed_scalars(theta4, theta3, tilt, deg, kind)
     try:
-        out, res = ik_dict(r, kind, target, fixed, numeric, task, seed, attempts, tol)
+        out, res = ik_dict(r, kind, target, fixed, numeric, task, seed, attempts, tol, frame)
     except ArmlabError as e:
         fail(str(e))
     if as_json:
