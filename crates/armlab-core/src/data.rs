@@ -1,6 +1,6 @@
 //! The mutable workspace of the algorithms, sized from a [`Model`]. One per thread.
 
-use crate::batch::lanes::{Force4, Se34};
+use crate::batch::lanes::{Force4, Motion4, Se34, F4};
 use crate::error::{Error, Result};
 use crate::model::Model;
 use crate::spatial::{ArticulatedInertia, Force, Motion, RigidInertia, Se3, SpatialMatrix, Vec3};
@@ -55,6 +55,13 @@ pub struct Data {
     pub frames4: Vec<Se34>,
     /// The batch kernels' forces of [`crate::batch::LANES`] states at once.
     pub f4: Vec<Force4>,
+    /// The tree batch kernel's velocity of each body, [`crate::batch::LANES`] states at once.
+    pub v4: Vec<Motion4>,
+    /// The tree batch kernel's acceleration of each body, [`crate::batch::LANES`] states at once.
+    pub a4: Vec<Motion4>,
+    /// The tree batch kernel's torque of every joint before the reduction `G^T` (mimic joints),
+    /// [`crate::batch::LANES`] states at once.
+    pub tau4: Vec<F4>,
     /// Every joint's value `q_full = G q + b` of a model with mimic joints (`nb` values; see
     /// `dynamics/tree/mimic.rs`).
     pub q_full: Vec<f64>,
@@ -107,6 +114,9 @@ impl Data {
             tmp: vec![0.0; n],
             frames4: vec![Se34::default(); n],
             f4: vec![Force4::default(); n],
+            v4: vec![Motion4::default(); n],
+            a4: vec![Motion4::default(); n],
+            tau4: vec![F4::zero(); n],
             q_full: vec![0.0; n],
             qd_full: vec![0.0; n],
             qdd_full: vec![0.0; n],
@@ -145,6 +155,9 @@ impl Data {
             && self.tmp.len() == n
             && self.frames4.len() == n
             && self.f4.len() == n
+            && self.v4.len() == n
+            && self.a4.len() == n
+            && self.tau4.len() == n
             && self.q_full.len() == n
             && self.qd_full.len() == n
             && self.qdd_full.len() == n

@@ -456,6 +456,90 @@ fn parallel_batches_equal_single_calls() {
     }
 }
 
+/// The four-state tree kernel (`batch::tree`): `rows` states around the tree's state by RNEA (with
+/// and without the drives), g and bias in one batch each, and the same states by single calls, as
+/// bits (so signed zeros count too).
+fn lane_kernel_bits(m: &Model, t: &Tree, rows: usize) -> (Vec<u64>, Vec<u64>) {
+    let (q, qd, x) = state(t, m);
+    let n = m.n();
+    let rowwise = |v: &[f64], s: f64| -> Vec<f64> {
+        (0..rows)
+            .flat_map(|k| {
+                v.iter()
+                    .enumerate()
+                    .map(move |(i, a)| a + s * ((k * n + i) as f64 * 0.61).sin())
+            })
+            .collect()
+    };
+    let (qs, qds, xs) = (rowwise(&q, 1.5), rowwise(&qd, 0.8), rowwise(&x, 3.0));
+    let mut batched = vec![0.0; 4 * rows * n];
+    let (tau, rest) = batched.split_at_mut(rows * n);
+    let (rigid, rest) = rest.split_at_mut(rows * n);
+    let (g, b) = rest.split_at_mut(rows * n);
+    batch::rnea_batch(m, &qs, &qds, &xs, None, tau).unwrap();
+    batch::rnea_batch_with(m, &qs, &qds, &xs, None, rigid, false).unwrap();
+    batch::gravity_batch(m, &qs, g).unwrap();
+    batch::bias_batch(m, &qs, &qds, b).unwrap();
+    let mut single = vec![0.0; 4 * rows * n];
+    let mut d = Data::new(m);
+    for k in 0..rows {
+        let r = k * n..(k + 1) * n;
+        let (q, qd, x) = (&qs[r.clone()], &qds[r.clone()], &xs[r.clone()]);
+        let o = |part: usize| (part * rows + k) * n..(part * rows + k + 1) * n;
+        dyn_::rnea(m, &mut d, q, qd, x, None, &mut single[o(0)]).unwrap();
+        dyn_::rnea_with(m, &mut d, q, qd, x, None, &mut single[o(1)], false).unwrap();
+        dyn_::gravity(m, &mut d, q, &mut single[o(2)]).unwrap();
+        dyn_::bias(m, &mut d, q, qd, &mut single[o(3)]).unwrap();
+    }
+    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<u64>>();
+    (bits(&batched), bits(&single))
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(96))]
+
+    /// The four-state tree kernel equals single calls bit for bit on random trees and random
+    /// mimic trees (mimics of mimics, several joints on one coordinate), for batches of `4k + r`
+    /// rows (every remainder, so the one-state tail runs too) on the serial path.
+    #[test]
+    fn tree_lane_kernel_equals_single_calls(
+        t in tree_strategy(),
+        mimic in any::<bool>(),
+        groups in 1usize..4,
+        rest in 0usize..4,
+    ) {
+        let m = t.model(if mimic { MIMIC } else { DRIVEN });
+        let (batched, single) = lane_kernel_bits(&m, &t, 4 * groups + rest);
+        prop_assert_eq!(batched, single);
+    }
+}
+
+/// The four-state tree kernel on the parallel path (several workers, chunks of four-state groups
+/// and a tail of 1 to 3 rows), on trees and mimic trees with and without drives, equals single
+/// calls bit for bit; and its AVX2 copy gives the baseline copy's bits.
+#[test]
+fn parallel_tree_lane_kernel_equals_single_calls() {
+    for (joints, mimic) in [(3..6, false), (6..10, false), (4..10, true), (6..10, true)] {
+        let t = sample_tree(joints, mimic);
+        let ideal = Build {
+            mimic,
+            drives: false,
+        };
+        for how in [if mimic { MIMIC } else { DRIVEN }, ideal] {
+            let m = t.model(how);
+            assert!(!m.is_chain() && m.has_mimic() == mimic);
+            for rows in [1029, 1030, 1031, 1032] {
+                let (batched, single) = lane_kernel_bits(&m, &t, rows);
+                assert_eq!(batched, single, "{rows} rows");
+            }
+            armlab_core::cpu::set_baseline_only(true);
+            let (baseline, _) = lane_kernel_bits(&m, &t, 517);
+            armlab_core::cpu::set_baseline_only(false);
+            assert_eq!(baseline, lane_kernel_bits(&m, &t, 517).0);
+        }
+    }
+}
+
 /// The generator makes what the properties need, in a fair share of its trees: branch points
 /// (below the first joint too), prismatic joints, mimic joints and mimics of mimics.
 #[test]

@@ -1,6 +1,7 @@
 //! Batches of the dynamics: inputs of `N * n` values (row-major, one state a row), outputs of
 //! `N * k` values, run by the driver of [`super`] with the `DYNAMICS` grain; the RNEA and
-//! its special cases four states at a time by [`super::kernels`] for a chain. Every other batch runs
+//! its special cases four states at a time by [`super::kernels`] for a chain and by
+//! [`super::tree`] for every other model (trees, mimic joints). Every other batch runs
 //! the per-state `*_unchecked` functions, which take the chain or the tree algorithm by
 //! `Model::is_chain`; the algorithms and their sources are in [`crate::dynamics`].
 
@@ -17,12 +18,13 @@ use crate::model::Model;
 use crate::spatial::Force;
 
 use super::kernels::rnea_lanes_unchecked;
+use super::tree::rnea_tree_lanes_unchecked;
 use super::{for_each_chunk, for_each_row, row, rows, DYNAMICS, LANES};
 
 /// RNEA (or its special cases, `None` standing for zero `qd` or `qdd`) of the rows `first..` of a
 /// batch into `out` (as many rows as it holds): [`LANES`] states at a time by the batch kernel
-/// ([`rnea_lanes_unchecked`], chains only), the rest one by one; then the drives (if `drive`) and
-/// the check.
+/// ([`rnea_lanes_unchecked`] for a chain, [`rnea_tree_lanes_unchecked`] for any other model), the
+/// rest one by one; then the drives (if `drive`) and the check.
 #[allow(clippy::too_many_arguments)]
 fn rnea_rows(
     model: &Model,
@@ -37,11 +39,10 @@ fn rnea_rows(
 ) -> Result<()> {
     let n = model.n();
     let rows = out.len() / n;
-    // The four-state kernel is the chain's; any other model runs one state at a time.
-    let lanes = if model.is_chain() { LANES } else { usize::MAX };
+    let chain = model.is_chain();
     let mut k = 0;
     while k < rows {
-        let m = if rows - k >= lanes { LANES } else { 1 };
+        let m = if rows - k >= LANES { LANES } else { 1 };
         let r = (first + k) * n..(first + k + m) * n;
         let (q, qd, qdd) = (
             &qs[r.clone()],
@@ -50,7 +51,11 @@ fn rnea_rows(
         );
         let o = &mut out[k * n..(k + m) * n];
         if m == LANES {
-            rnea_lanes_unchecked(model, data, q, qd, qdd, o);
+            if chain {
+                rnea_lanes_unchecked(model, data, q, qd, qdd, o);
+            } else {
+                rnea_tree_lanes_unchecked(model, data, q, qd, qdd, o);
+            }
         } else {
             rnea_unchecked(model, data, q, qd, qdd, None, o);
         }

@@ -4,8 +4,10 @@
 //! - `for_each_chunk` is the one driver: it cuts a batch into runs of consecutive rows and, for
 //!   large batches, hands them to all cores (rayon), each worker with its own [`Data`]; nothing else
 //!   is allocated per state.
-//! - [`lanes`] holds the arithmetic on [`LANES`] states side by side and [`kernels`] the four-state
-//!   copies of FK, the Jacobian and the RNEA built from it (bit for bit the one-state results).
+//! - [`lanes`] holds the arithmetic on [`LANES`] states side by side, [`kernels`] the four-state
+//!   copies of FK, the Jacobian and the RNEA of a chain built from it, and [`mod@tree`] the
+//!   four-state RNEA of every other model (trees, mimic joints); all bit for bit the one-state
+//!   results.
 //! - [`mod@kinematics`] and [`mod@dynamics`] are the batch entry points (`fk_batch`,
 //!   `rnea_batch`, ...), re-exported here; the per-state algorithms are those of
 //!   [`crate::kinematics`] and [`crate::dynamics`], see there for the sources.
@@ -20,6 +22,7 @@ pub mod dynamics;
 pub mod kernels;
 pub mod kinematics;
 pub mod lanes;
+pub mod tree;
 
 pub use dynamics::{
     aba_batch, bias_batch, coriolis_batch, gravity_batch, inverse_mass_matrix_batch,

@@ -15,7 +15,8 @@
 //! reduced system of a model with mimic joints is formed from them in [`mimic`], whose functions
 //! are the entry points the dispatch in [`super`] calls for every model that is not a plain chain
 //! (`!Model::is_chain()`). A chain keeps its own kernels (constant-`n` copies, low-rank ABA, the
-//! four-state batch lanes); the tree kernels differ from them only where a tree must: each body
+//! four-state batch lanes; a tree's batch RNEA has its own four-state copy, `crate::batch::tree`);
+//! the tree kernels differ from them only where a tree must: each body
 //! reads its parent's velocity and acceleration from `Data` (`data.v`, `data.a`) instead of a
 //! register, forces and composites are added to the parent's slot instead of carried, the mass and
 //! Coriolis matrices are zero off the supports, and the tool wrench acts on the body of

@@ -19,7 +19,9 @@
 //! transforms, `S_i` along z written out (`add_subspace`, `cross_subspace`, `project`), one forward
 //! pass per case (`qd`, `qdd` present or zero) chosen outside the loop, and `g(q)` (v = 0) carrying
 //! only the rotated gravity; `v_i`, `a_i` and `f_i` live in `data.v`, `data.a`, `data.f`, where the
-//! children read them. The chain's kernel is `crate::dynamics::rnea` (constant-n copies, batch lanes).
+//! children read them. The chain's kernel is `crate::dynamics::rnea` (constant-n copies, batch lanes);
+//! the four-state batch copy of this one is `crate::batch::tree` (the same operations in the same
+//! order on four states, mimic couplings folded into its loads).
 
 use crate::data::Data;
 use crate::model::Model;
