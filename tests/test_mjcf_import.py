@@ -503,3 +503,22 @@ def test_mujoco_missing(monkeypatch):
         load_mjcf(_body('<joint name="x"/>'))
     assert str(info.value) == "reading MJCF needs MuJoCo: pip install 'armlab[mjcf]'"
     assert isinstance(info.value, ImportError)
+
+
+@pytest.mark.peers
+@pytest.mark.parametrize("seed", range(4))
+def test_mujoco_conversion_of_a_urdf(seed, tmp_path):
+    """A URDF converted by MuJoCo (compiled, then saved as MJCF by ``mj_saveLastXML``) reads as
+    MuJoCo's model of the saved file."""
+    from helpers.trees import to_urdf
+
+    tree = random_tree(100 + seed)
+    path = tmp_path / "converted.xml"
+    mujoco.mj_saveLastXML(str(path), mujoco.MjModel.from_xml_string(to_urdf(tree)))
+    robot = load_mjcf(path)
+    assert sorted(robot.joint_names) == sorted(tree.independent)
+    engine = Engine(robot, path=path)
+    check_dynamics(robot, engine, np.random.default_rng(seed))
+    q = np.zeros(robot.n)
+    for link in robot.link_names:
+        assert relative_error(robot.fk(q, frame=link), engine.pose("body", link, q)) < TOL
