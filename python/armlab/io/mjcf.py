@@ -145,7 +145,7 @@ def _geoms(
             g.set("size", fmt(d["radius"]))
         else:
             assert shape.kind not in PRIMITIVES
-            v, f = local_mesh(shape, segments)
+            v, f = local_mesh(shape, segments)  # a mesh shape: its triangles, scale applied
             ET.SubElement(
                 asset, "mesh", name=name, vertex=fmts(v), face=" ".join(map(str, f.ravel()))
             )
@@ -154,6 +154,8 @@ def _geoms(
         _place(g, pose)
         g.set("contype", "0")
         g.set("conaffinity", "0")
+        if shape.role == "collision":
+            g.set("group", "3")  # collision geometry: MuJoCo's viewer hides group 3 by default
         g.set("rgba", rgba)
 
 

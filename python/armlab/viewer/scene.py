@@ -104,7 +104,9 @@ def body_mesh(
 
 
 def _body_shapes(robot: Any, b: int) -> list[_design.Shape]:
-    return robot.base_shapes if b == 0 else robot.links[b - 1].shapes
+    """Body b's drawn shapes (collision-only geometry is not shown)."""
+    shapes = robot.base_shapes if b == 0 else robot.links[b - 1].shapes
+    return [s for s in shapes if s.drawn]
 
 
 # ----------------------------------------------------------------------------------------------------
@@ -168,6 +170,7 @@ def _camera_box(robot: Any, world: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     for b in range(robot.nb + 1):
         for sh in _body_shapes(robot, b):
             v, _f = _design.shape_mesh(sh, 8)
+            v = v if len(v) <= 64 else np.vstack([v.min(axis=0), v.max(axis=0)])
             pts.append(v @ world[b, :3, :3].T + world[b, :3, 3])
     pts = np.concatenate(pts)
     lo, hi = pts.min(axis=0), pts.max(axis=0)

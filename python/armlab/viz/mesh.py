@@ -18,6 +18,7 @@ from armlab.errors import ArgumentError
 from armlab.model import design as _design
 
 __all__ = [
+    "MESH_FACES",
     "RobotMesh",
     "robot_mesh",
     "robot_scale",
@@ -29,6 +30,10 @@ __all__ = [
     "frame_labels",
     "frame_bodies",
 ]
+
+
+#: Triangles of each mesh shape in the pictures (a mesh above it is simplified to it).
+MESH_FACES = 1500
 
 
 class RobotMesh(NamedTuple):
@@ -273,14 +278,16 @@ def _bore(shape: _design.Shape, v: np.ndarray, f: np.ndarray) -> np.ndarray:
 class _Parts:
     """The meshed primitives of a robot, gathered in order, and the :class:`RobotMesh` of them."""
 
-    def __init__(self, to_out: np.ndarray, segments: int) -> None:
-        self.to_out, self.segments = to_out, segments
+    def __init__(self, to_out: np.ndarray, segments: int, mesh_faces: int | None = None) -> None:
+        self.to_out, self.segments, self.mesh_faces = to_out, segments, mesh_faces
         self.tris, self.link, self.stick, self.material = [], [], [], []
         self.part, self.axes, self.bore = [], [], []
 
     def add(self, shape: _design.Shape, t: np.ndarray, body: int, is_stick: bool) -> None:
         """Meshes ``shape`` (posed in the frame that ``t`` places in frame 0) as part of ``body``."""
         v, f = _design.shape_mesh(shape, self.segments)
+        if shape.kind == "mesh" and self.mesh_faces is not None:
+            v, f = _design.simplify_mesh(v, f, self.mesh_faces)
         self.bore.append(_bore(shape, v, f))
         placed = self.to_out @ t
         self.part.append(np.full(len(f), len(self.tris)))
@@ -324,13 +331,18 @@ def robot_mesh(
     world: bool = True,
     segments: int = 32,
     sticks: bool | None = None,
+    mesh_faces: int | None = MESH_FACES,
 ) -> RobotMesh:
     """The triangles of the robot's geometry at ``q``.
 
     Every shape of link i = 1..nb (``robot.links[i - 1].shapes``, posed in link frame i; every moving
     joint of a tree has one, mimic joints included) is meshed with
     :func:`armlab.model.design.shape_mesh` and placed by ``robot.fk_all(q)[i]``; the base shapes
-    (``robot.base_shapes``) are in frame 0. Links without shapes (and the base, if it has none) are
+    (``robot.base_shapes``) are in frame 0. Collision-only shapes (``role="collision"``) are not
+    drawn. A mesh shape of more than ``mesh_faces`` triangles is drawn simplified to that budget
+    (:func:`armlab.model.design.simplify_mesh`): matplotlib sorts and draws every triangle
+    itself, so a full arm of visual meshes (the Panda's: 150 000 triangles) would take minutes.
+    Links without drawn shapes (and the base, if it has none) are
     drawn as sticks: cylinders through the frame origins and the DH elbows, a drum on each revolute
     axis and a carriage on each prismatic one, and a pedestal from the floor up to frame 0 when
     ``world`` and frame 0 is above the floor.
@@ -342,6 +354,7 @@ def robot_mesh(
         segments: sides of each circle in the meshes.
         sticks: True draws every link as a stick, False never; None (default) for the links without
             shapes.
+        mesh_faces: the face budget of each mesh shape (None: full meshes).
 
     Returns:
         :class:`RobotMesh`.
@@ -352,10 +365,11 @@ def robot_mesh(
     _arrays.check_finite(q, "q")
     frames = np.asarray(robot.fk_all(q))  # (F, 4, 4): every frame, in frame 0
     to_out = robot.base if world else np.eye(4)
-    parts = _Parts(to_out, segments)
+    parts = _Parts(to_out, segments, mesh_faces)
     sticks_of = None
     for body in range(robot.nb + 1):
         shapes = robot.base_shapes if body == 0 else robot.links[body - 1].shapes
+        shapes = [s for s in shapes if s.drawn]
         if (not shapes) if sticks is None else sticks:
             if sticks_of is None:
                 sticks_of = stick_shapes(robot, q, frames)
@@ -364,7 +378,7 @@ def robot_mesh(
         if shapes and sticks is not True:
             for s in shapes:
                 parts.add(s, frames[body], body, False)
-    base_as_stick = (not robot.base_shapes) if sticks is None else sticks
+    base_as_stick = (not [s for s in robot.base_shapes if s.drawn]) if sticks is None else sticks
     pedestal = _pedestal(robot) if world and base_as_stick else None
     if pedestal is not None:
         parts.add(pedestal, np.linalg.inv(to_out), 0, True)

@@ -191,6 +191,8 @@ class _Meshes:
             ET.SubElement(g, "box", size=fmts(d["size"]))
         elif kind == "sphere":
             ET.SubElement(g, "sphere", radius=fmt(d["radius"]))
+        elif kind == "mesh":
+            return self._mesh(g, shape, stem)
         elif self.directory is None:
             # No mesh directory: the outer envelope (documented in armlab.io.urdf).
             if kind == "tube":
@@ -206,6 +208,24 @@ class _Meshes:
             ET.SubElement(g, "mesh", filename=self.prefix + fname)
         return kind
 
+    def _mesh(self, g: ET.Element, shape: _design.Shape, stem: str) -> str:
+        """A mesh shape: its triangles as an STL file in ``directory`` (so the export stands on its
+        own), else the file reference it was read from; the scale either way."""
+        d = shape.dims
+        scale = {"scale": fmts(d["scale"])} if d["scale"] != (1.0, 1.0, 1.0) else {}
+        if self.directory is not None and d["data"] is not None:
+            fname = f"{self.robot}_{safe_name(stem)}.stl"
+            self.directory.mkdir(parents=True, exist_ok=True)
+            write_stl(self.directory / fname, d["data"].vertices, d["data"].faces, name=stem)
+            ET.SubElement(g, "mesh", filename=self.prefix + fname, **scale)
+            return "mesh"
+        if d["file"] is not None:
+            ET.SubElement(g, "mesh", filename=d["file"], **scale)
+            return "mesh"
+        v, _f = local_mesh(shape, self.segments)
+        ET.SubElement(g, "box", size=fmts(v.max(axis=0) - v.min(axis=0)))
+        return "mesh (approximated by its bounding box: give mesh_dir to keep it)"
+
 
 def _shape_elements(
     link_el: ET.Element,
@@ -214,7 +234,8 @@ def _shape_elements(
     meshes: _Meshes,
 ) -> None:
     for k, (shape, pose) in enumerate(shapes):
-        for tag in ("visual", "collision"):
+        tags = ("visual", "collision") if shape.role is None else (shape.role,)
+        for tag in tags:
             el = ET.SubElement(link_el, tag)
             _origin(el, pose)
             what = meshes.geometry(el, shape, f"{stem}_{k}_{shape.kind}")

@@ -22,6 +22,9 @@ hollow_box    ``size = (x, y, z)``, ``wall``               rectangular hollow se
                                                            thickness ``wall`` parallel to z, open at
                                                            both z ends
 sphere        ``radius``                                   solid sphere
+mesh          ``file``, ``scale``, ``data``                 the triangles of a mesh file
+                                                           (:class:`MeshData`), drawn and exported;
+                                                           its mass only when asked
 ============  ==========================================  ==========================================
 
 Units are SI throughout: metres, kilograms, kg/m^3, kg m^2. Inertia tensors are about the centre of
@@ -39,14 +42,24 @@ Example (a 6061 aluminium tube, 250 mm outside and 200 mm inside diameter, 1 m l
 """
 
 from armlab.model.design.mass import MassProperties, combine, link_mass_properties, mass_properties
-from armlab.model.design.mesh import shape_mesh
-from armlab.model.design.shapes import KINDS, MATERIALS, Shape, matrix_to_rpy, rpy_to_matrix
+from armlab.model.design.mesh import shape_mesh, simplify_mesh
+from armlab.model.design.shapes import (
+    KINDS,
+    MATERIALS,
+    ROLES,
+    MeshData,
+    Shape,
+    matrix_to_rpy,
+    rpy_to_matrix,
+)
 from armlab.model.design.spec import shape_from_spec
 
 __all__ = [
     "MATERIALS",
     "KINDS",
+    "ROLES",
     "MassProperties",
+    "MeshData",
     "Shape",
     "shape_from_spec",
     "rpy_to_matrix",
@@ -55,4 +68,5 @@ __all__ = [
     "combine",
     "link_mass_properties",
     "shape_mesh",
+    "simplify_mesh",
 ]

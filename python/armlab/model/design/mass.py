@@ -126,6 +126,10 @@ def mass_properties(shape: Shape) -> MassProperties:
     on it), and the inertia is rotated into link axes as ``I_link = R I_shape R^T`` with ``R`` the
     rotation of ``shape.pose``.
 
+    A ``mesh`` shape (its triangles loaded, closed and wound outwards) is integrated as the signed
+    sum of the tetrahedra from its origin to each triangle (:func:`_mesh_mass_properties`); this
+    happens only when asked, never for a URDF's visuals.
+
     Args:
         shape: the shape; it must have a density (``inertial`` is not looked at here).
 
@@ -137,6 +141,8 @@ def mass_properties(shape: Shape) -> MassProperties:
         ModelError: the shape has no density, or its mass is not a positive finite number (for
             example dimensions so small that the volume underflows).
     """
+    if shape.kind == "mesh":
+        return _mesh_mass_properties(shape)
     m, principal = _local_mass_properties(shape)
     if not (math.isfinite(m) and m > 0.0) or not np.all(np.isfinite(principal)):
         raise ModelError(
@@ -147,6 +153,37 @@ def mass_properties(shape: Shape) -> MassProperties:
     inertia = (rot * principal) @ rot.T  # R diag(I) R^T
     inertia = 0.5 * (inertia + inertia.T)
     return MassProperties(mass=m, com=shape.pose[:3, 3], inertia=inertia)
+
+
+# Second moments of the unit tetrahedron (0, e1, e2, e3): integral of x_i x_j over it, times 6
+# (Tonon, "Explicit exact formulas for the 3-D tetrahedron inertia tensor", J. Math. Stat. 2004).
+_TET_COVARIANCE = (np.ones((3, 3)) + np.eye(3)) / 20.0
+
+
+def _mesh_mass_properties(shape: Shape) -> MassProperties:
+    """Mass properties of a closed mesh: each triangle (a, b, c) spans the tetrahedron (0, a, b,
+    c) of signed volume det[a b c] / 6, centroid (a + b + c) / 4 and second moment
+    det A . A C A^T / 6 with A = [a b c]; the sums give the solid (mass, CoM, then the inertia
+    trace(S) E - S moved to the CoM)."""
+    data = shape.dims["data"]
+    if data is None:
+        raise ModelError(f"mesh shape {shape.dims['file']!r}: its triangles are not loaded")
+    v = data.vertices * np.asarray(shape.dims["scale"])
+    v = v @ shape.pose[:3, :3].T + shape.pose[:3, 3]
+    a = v[data.faces]  # (m, 3 corners, 3 coordinates): rows of A^T
+    det = np.linalg.det(a)
+    volume = det.sum() / 6.0
+    m = float(shape.density) * volume if shape.density is not None else 0.0
+    if not (math.isfinite(m) and m > 0.0):
+        raise ModelError(
+            f"mesh shape {shape.dims['file']!r}: expected a closed mesh wound outwards with a "
+            f"density, got volume {volume:.6g} m^3 and density {shape.density} kg/m^3"
+        )
+    com = (det[:, None] * a.sum(axis=1)).sum(axis=0) / (24.0 * volume)
+    second = np.einsum("t,tki,kl,tlj->ij", det, a, _TET_COVARIANCE, a) / 6.0 * shape.density
+    inertia = np.trace(second) * np.eye(3) - second
+    inertia -= m * (float(com @ com) * np.eye(3) - np.outer(com, com))  # to the CoM
+    return MassProperties(mass=m, com=com, inertia=0.5 * (inertia + inertia.T))
 
 
 def combine(parts: Iterable[MassProperties]) -> MassProperties:

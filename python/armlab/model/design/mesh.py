@@ -10,7 +10,7 @@ import numpy as np
 from armlab.errors import ArgumentError, ModelError
 from armlab.model.design.shapes import Shape
 
-__all__ = ["shape_mesh"]
+__all__ = ["shape_mesh", "simplify_mesh"]
 
 
 # --------------------------------------------------------------------------------------------------
@@ -117,7 +117,8 @@ def _uv_sphere(radius: float, n_lon: int) -> tuple[np.ndarray, np.ndarray]:
 def shape_mesh(shape: Shape, segments: int = 48) -> tuple[np.ndarray, np.ndarray]:
     """A closed triangle mesh of a shape, in the link frame.
 
-    The mesh is watertight (every edge shared by exactly two triangles), consistently wound with
+    A ``mesh`` shape gives its file's triangles, scaled by ``dims["scale"]`` in its own axes and
+    placed by its pose (as they are: closed or not). For the primitives, the mesh is watertight (every edge shared by exactly two triangles), consistently wound with
     outward normals (counter-clockwise seen from outside), and has no duplicate vertices. Round
     shapes are inscribed polygons: cylinders and tubes use ``segments`` sides, spheres ``segments``
     meridians and ``segments // 2`` latitude bands; boxes are exact.
@@ -154,7 +155,72 @@ def shape_mesh(shape: Shape, segments: int = 48) -> tuple[np.ndarray, np.ndarray
         )
     elif shape.kind == "sphere":
         verts, faces = _uv_sphere(d["radius"], n)
+    elif shape.kind == "mesh":
+        if d["data"] is None:
+            raise ModelError(
+                f"mesh shape {d['file']!r}: its triangles are not loaded (armlab.io.meshes "
+                "loads a model's mesh files)"
+            )
+        verts, faces = d["data"].vertices * np.asarray(d["scale"]), d["data"].faces
     else:  # unreachable: Shape validates kind
         raise ModelError(f"unknown shape kind {shape.kind!r}")
     rot, pos = shape.pose[:3, :3], shape.pose[:3, 3]
     return verts @ rot.T + pos, faces.astype(np.int64)
+
+
+def simplify_mesh(
+    vertices: np.ndarray, faces: np.ndarray, max_faces: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """A coarser copy of a triangle mesh with at most about ``max_faces`` triangles, for drawing.
+
+    Vertex clustering (Rossignac and Borrel, "Multi-resolution 3D approximations for rendering
+    complex scenes", 1993): the vertices are snapped to a grid, each cell's vertices merged into
+    their mean, and the triangles that collapse or repeat dropped. The cell is shrunk from the
+    size that leaves ``max_faces`` triangles on the bounding box's surface until the result fits.
+    Shape and outline are kept; thin details may close up. A mesh within the budget is returned
+    unchanged.
+
+    Args:
+        vertices: (k, 3) positions.
+        faces: (m, 3) vertex indices.
+        max_faces: the face budget, an int >= 4.
+
+    Returns:
+        ``(V, F)`` with at most ``max_faces`` triangles (fewer than ``m`` whenever ``m`` exceeds it).
+    """
+    if isinstance(max_faces, bool) or not isinstance(max_faces, numbers.Integral) or max_faces < 4:
+        raise ArgumentError(f"simplify_mesh: max_faces: expected an int >= 4, got {max_faces!r}")
+    v, f = np.asarray(vertices, dtype=np.float64), np.asarray(faces, dtype=np.int64)
+    if len(f) <= max_faces:
+        return v, f
+    lo, hi = v.min(axis=0), v.max(axis=0)
+    extent = np.maximum(hi - lo, 1e-12)
+    area = 2.0 * (extent[0] * extent[1] + extent[1] * extent[2] + extent[0] * extent[2])
+    cell = math.sqrt(2.0 * area / max_faces)  # two triangles a surface cell
+    for _ in range(40):
+        out = _cluster(v, f, lo, cell)
+        if len(out[1]) <= max_faces:
+            return out
+        cell *= 1.25
+    return out
+
+
+def _cluster(
+    v: np.ndarray, f: np.ndarray, lo: np.ndarray, cell: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """One vertex-clustering pass with grid cells of side ``cell``."""
+    keys = np.floor((v - lo) / cell).astype(np.int64)
+    _, cluster, counts = np.unique(keys, axis=0, return_inverse=True, return_counts=True)
+    cluster = cluster.reshape(-1)
+    sums = np.zeros((len(counts), 3))
+    np.add.at(sums, cluster, v)
+    merged = sums / counts[:, None]
+    g = cluster[f]
+    keep = (g[:, 0] != g[:, 1]) & (g[:, 1] != g[:, 2]) & (g[:, 0] != g[:, 2])
+    g = g[keep]
+    # One triangle per set of three clusters (either winding counts as the same triangle).
+    canon = np.sort(g, axis=1)
+    _, first = np.unique(canon, axis=0, return_index=True)
+    g = g[np.sort(first)]
+    used, remap = np.unique(g, return_inverse=True)
+    return merged[used], remap.reshape(-1, 3).astype(np.int64)

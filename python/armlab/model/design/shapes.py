@@ -12,8 +12,18 @@ from typing import Any
 import numpy as np
 
 from armlab.errors import ModelError, ParseError, ShapeError, did_you_mean
+from armlab.model.design.meshdata import MeshData, mesh_dims
 
-__all__ = ["KINDS", "MATERIALS", "Shape", "matrix_to_rpy", "rpy_to_matrix"]
+__all__ = [
+    "KINDS",
+    "MATERIALS",
+    "MESH_KEYS",
+    "ROLES",
+    "MeshData",
+    "Shape",
+    "matrix_to_rpy",
+    "rpy_to_matrix",
+]
 
 #: Densities of the bundled materials, kg/m^3 (typical handbook values, e.g. ASM Handbook vol. 2 for
 #: 6061 aluminium, MatWeb for the polymers and a typical carbon-fibre/epoxy laminate).
@@ -26,7 +36,8 @@ MATERIALS: dict[str, float] = {
     "carbon_fibre": 1600.0,
 }
 
-#: Canonical dimension keys of each shape kind (SI). ``size`` is a tuple of 3 floats.
+#: Canonical dimension keys of each primitive kind (SI). ``size`` is a tuple of 3 floats. A shape
+#: may also be a ``mesh`` (:data:`MESH_KEYS`).
 KINDS: dict[str, tuple[str, ...]] = {
     "cylinder": ("radius", "length"),
     "tube": ("outer_radius", "inner_radius", "length"),
@@ -34,6 +45,14 @@ KINDS: dict[str, tuple[str, ...]] = {
     "hollow_box": ("size", "wall"),
     "sphere": ("radius",),
 }
+
+#: The canonical dims keys of a ``mesh`` shape.
+MESH_KEYS = ("file", "scale", "data")
+_ALL_KINDS: dict[str, tuple[str, ...]] = {**KINDS, "mesh": MESH_KEYS}
+
+#: What a shape is for, under the optional dims key ``role``: drawn only (a URDF ``<visual>``) or
+#: collision geometry only (``<collision>``); a shape without a role is both.
+ROLES = ("visual", "collision")
 
 # Keys a spec may use for a dimension, and the canonical radius key a diameter key maps to.
 _DIAMETERS = {
@@ -47,8 +66,9 @@ _SPEC_DIM_KEYS: dict[str, tuple[str, ...]] = {
     "box": ("size",),
     "hollow_box": ("size", "wall"),
     "sphere": ("radius", "diameter"),
+    "mesh": ("file", "scale", "vertices", "faces"),
 }
-_COMMON_KEYS = ("kind", "xyz", "rpy", "material", "density", "inertial")
+_COMMON_KEYS = ("kind", "xyz", "rpy", "material", "density", "inertial", "role")
 
 # Tolerance on R^T R = I for a pose given as a matrix.
 _ORTHO_TOL = 1e-9
@@ -80,18 +100,26 @@ def _hash_array(arr: np.ndarray) -> bytes:
 
 @dataclass(frozen=True)
 class Shape:
-    """A geometric primitive placed in a link frame, with its material.
+    """A geometric primitive or a triangle mesh placed in a link frame, with its material.
 
     Attributes:
-        kind: one of ``cylinder``, ``tube``, ``box``, ``hollow_box``, ``sphere``.
+        kind: one of ``cylinder``, ``tube``, ``box``, ``hollow_box``, ``sphere``, ``mesh``.
         dims: the dimensions in metres under their canonical keys (see :data:`KINDS`): ``radius``,
             ``length``, ``outer_radius``, ``inner_radius``, ``size`` (a tuple of 3 floats: x, y, z),
-            ``wall``.
+            ``wall``; for a ``mesh``, ``file`` (the path or URI as the model file wrote it, or
+            None), ``scale`` (3 factors applied in the mesh's own axes before the pose) and
+            ``data`` (a :class:`MeshData` of the file's triangles, or None while not loaded).
+            Any kind may carry ``role``, one of :data:`ROLES` (absent: the shape is both drawn
+            and collision geometry).
         pose: (4, 4) pose of the shape's own frame in the link frame, ``p_link = pose @ p_shape``.
         density: kg/m^3, or None for a bundled ``material`` (then filled in from
             :data:`MATERIALS`) or for a shape with ``inertial=False`` and no material.
         material: material name, or None when the density is given directly.
         inertial: False for a shape that is drawn and exported but adds no mass.
+
+    A mesh's mass properties are never computed unless it is made ``inertial=True`` with a
+    density (then from its closed triangles, :func:`armlab.model.design.mass_properties`): a URDF
+    gives its links' inertials, so its mesh shapes are ``inertial=False``.
 
     The pose is stored as the rigid transform rebuilt from its translation and roll-pitch-yaw angles
     (:attr:`xyz`, :attr:`rpy`, ``R = Rz(yaw) Ry(pitch) Rx(roll)``), so that :meth:`to_spec` and
@@ -110,10 +138,10 @@ class Shape:
 
     def __post_init__(self) -> None:
         where = "Shape"
-        if self.kind not in KINDS:
+        if self.kind not in _ALL_KINDS:
             raise ModelError(
-                f"{where}.kind: expected one of {sorted(KINDS)}, got {self.kind!r}"
-                + did_you_mean(str(self.kind), KINDS)
+                f"{where}.kind: expected one of {sorted(_ALL_KINDS)}, got {self.kind!r}"
+                + did_you_mean(str(self.kind), _ALL_KINDS)
             )
         dims = _canonical_dims(self.kind, self.dims, where)
         _check_dim_relations(self.kind, dims, where, names=None)
@@ -166,6 +194,16 @@ class Shape:
             raise ModelError(f"{where}: an inertial shape needs a material or a density")
 
     @property
+    def role(self) -> str | None:
+        """``"visual"``, ``"collision"``, or None for a shape that is both."""
+        return self.dims.get("role")
+
+    @property
+    def drawn(self) -> bool:
+        """True for a shape that is drawn (its role is not ``"collision"``)."""
+        return self.dims.get("role") != "collision"
+
+    @property
     def xyz(self) -> np.ndarray:
         """(3,) m: origin of the shape in the link frame (a copy)."""
         return self.pose[:3, 3].copy()
@@ -185,9 +223,17 @@ class Shape:
         one (pass the same extra materials if the material is not bundled).
         """
         spec: dict[str, Any] = {"kind": self.kind}
-        for key in KINDS[self.kind]:
+        for key in _ALL_KINDS[self.kind]:
             value = self.dims[key]
-            spec[key] = list(value) if key == "size" else value
+            if key in ("data", "file") and value is None:
+                continue
+            if key == "data":
+                spec["vertices"] = value.vertices.tolist()
+                spec["faces"] = value.faces.tolist()
+            else:
+                spec[key] = list(value) if key in ("size", "scale") else value
+        if self.role is not None:
+            spec["role"] = self.role
         spec["xyz"] = [float(v) for v in self.pose[:3, 3]]
         spec["rpy"] = [float(v) for v in self._rpy]  # type: ignore[attr-defined]
         if self.material is not None:
@@ -263,6 +309,19 @@ def _canonical_dims(kind: str, dims: Mapping[str, Any], where: str) -> dict[str,
     """Check a Shape's dims dict (canonical keys only) and return a clean copy of floats."""
     if not isinstance(dims, Mapping):
         raise ModelError(f"{where}.dims: expected a mapping, got {_describe(dims)}")
+    role = dims.get("role")
+    if "role" in dims:
+        if role not in ROLES:
+            raise ModelError(f"{where}.dims.role: expected one of {list(ROLES)}, got {role!r}")
+        dims = {k: v for k, v in dims.items() if k != "role"}
+    out = mesh_dims(dims, where) if kind == "mesh" else _primitive_dims(kind, dims, where)
+    if role is not None:
+        out["role"] = role
+    return out
+
+
+def _primitive_dims(kind: str, dims: Mapping[str, Any], where: str) -> dict[str, Any]:
+    """The dims of a primitive, checked: every key of its kind, positive finite numbers."""
     expected = KINDS[kind]
     extra = sorted(set(dims) - set(expected))
     missing = [k for k in expected if k not in dims]

@@ -9,11 +9,14 @@ import numpy as np
 
 from armlab.errors import ParseError, did_you_mean
 from armlab.model.design.shapes import (
+    _ALL_KINDS,
     _COMMON_KEYS,
     _DIAMETERS,
     _SPEC_DIM_KEYS,
     KINDS,
     MATERIALS,
+    ROLES,
+    MeshData,
     Shape,
     _at,
     _check_dim_relations,
@@ -46,7 +49,10 @@ def shape_from_spec(
             ``diameter``/``outer_diameter``/``inner_diameter`` instead (m); ``size`` (3 floats, m);
             ``wall`` (m); ``xyz`` (3 floats, m, default 0); ``rpy`` (3 floats, rad, default 0);
             ``material`` (a name) or ``density`` (kg/m^3), required unless ``inertial = false``;
-            ``inertial`` (bool, default true).
+            ``inertial`` (bool, default true); ``role`` (``"visual"`` or ``"collision"``, default
+            both). A ``mesh`` has ``file`` (a path or URI, loaded by :mod:`armlab.io.meshes`),
+            ``scale`` (a number or 3, default 1) and, instead of or besides a file, ``vertices``
+            and ``faces`` (lists of triples).
         where: the location for messages, e.g. ``"prrr.toml: link[1].shape[0]"``; a key is appended
             as ``where.key``.
         materials: extra materials, ``name -> density`` in kg/m^3, merged over :data:`MATERIALS`.
@@ -64,7 +70,13 @@ def shape_from_spec(
     """
     kind = _kind(spec, where)
     _check_keys(spec, kind, where)
-    dims = _dims(spec, kind, where)
+    dims = _mesh_dims(spec, where) if kind == "mesh" else _dims(spec, kind, where)
+    if "role" in spec:
+        if spec["role"] not in ROLES:
+            raise ParseError(
+                f"{_at(where, 'role')}: expected one of {list(ROLES)}, got {_describe(spec['role'])}"
+            )
+        dims["role"] = spec["role"]
     xyz = _triple(spec.get("xyz", (0.0, 0.0, 0.0)), _at(where, "xyz"), "m", positive=False)
     rpy = _triple(spec.get("rpy", (0.0, 0.0, 0.0)), _at(where, "rpy"), "rad", positive=False)
     inertial = spec.get("inertial", True)
@@ -81,14 +93,16 @@ def _kind(spec: Any, where: str) -> str:
     if not isinstance(spec, Mapping):
         raise ParseError(f"{where}: expected a table, got {_describe(spec)}")
     if "kind" not in spec:
-        raise ParseError(f"{_at(where, 'kind')}: missing key (expected one of {sorted(KINDS)})")
+        raise ParseError(
+            f"{_at(where, 'kind')}: missing key (expected one of {sorted(_ALL_KINDS)})"
+        )
     kind = spec["kind"]
     if not isinstance(kind, str):
         raise ParseError(f"{_at(where, 'kind')}: expected a string, got {_describe(kind)}")
-    if kind not in KINDS:
+    if kind not in _ALL_KINDS:
         raise ParseError(
-            f"{_at(where, 'kind')}: expected one of {sorted(KINDS)}, got {kind!r}"
-            + did_you_mean(kind, KINDS)
+            f"{_at(where, 'kind')}: expected one of {sorted(_ALL_KINDS)}, got {kind!r}"
+            + did_you_mean(kind, _ALL_KINDS)
         )
     return kind
 
@@ -142,6 +156,28 @@ def _dims(spec: Mapping[str, Any], kind: str, where: str) -> dict[str, Any]:
             names[canon] = canon
     _check_dim_relations(kind, dims, where, names)
     return dims
+
+
+def _mesh_dims(spec: Mapping[str, Any], where: str) -> dict[str, Any]:
+    """The dims of a ``mesh`` table: its file, scale and, when given, its triangles."""
+    file = spec.get("file")
+    if file is not None and not isinstance(file, str):
+        raise ParseError(f"{_at(where, 'file')}: expected a path string, got {_describe(file)}")
+    scale = spec.get("scale", 1.0)
+    if isinstance(scale, (int, float)) and not isinstance(scale, bool):
+        scale = (scale, scale, scale)
+    scale = _triple(scale, _at(where, "scale"), "factor", positive=True)
+    data = None
+    if ("vertices" in spec) != ("faces" in spec):
+        raise ParseError(f"{where}: give both 'vertices' and 'faces', or neither")
+    if "vertices" in spec:
+        try:
+            data = MeshData(spec["vertices"], spec["faces"])
+        except (TypeError, ValueError) as exc:
+            raise ParseError(f"{_at(where, 'vertices')}: {exc}") from None
+    if file is None and data is None:
+        raise ParseError(f"{_at(where, 'file')}: missing key 'file' (or 'vertices' and 'faces')")
+    return {"file": file, "scale": scale, "data": data}
 
 
 def _material(

@@ -1,0 +1,480 @@
+"""Mesh files of robot descriptions: where a ``package://`` or relative path points
+(:func:`resolve_mesh`), their triangles (:func:`load_mesh`, through ``trimesh``), and the armlab
+shape of a URDF ``<visual>`` or ``<collision>`` (:func:`geometry_shapes`).
+
+A ``package://NAME/REST`` URI is looked up, in this order, in
+
+1. the URDF file's folder and each of its parents: a folder called ``NAME``, a folder ``NAME``
+   inside one of them, or a folder whose ``package.xml`` names the package ``NAME``;
+2. each folder of ``ROS_PACKAGE_PATH`` (``FOLDER/NAME``, or the folder itself when it is called
+   ``NAME``), then ``PREFIX/share/NAME`` for each prefix of ``AMENT_PREFIX_PATH``;
+3. the installed ``example-robot-data`` (``pip install armlab[robots]``): the package
+   ``example-robot-data`` itself, and each ``robots/NAME`` it ships.
+
+The first package folder holding ``REST`` wins. A plain path is relative to the URDF's folder (then
+tried from each parent folder); ``file://`` URIs and absolute paths are taken as they are. STL,
+OBJ, PLY, OFF, glTF and COLLADA (DAE, which needs ``pycollada``: ``pip install armlab[meshes]``)
+are read with ``trimesh`` (COLLADA with pycollada, which trimesh uses for it); a COLLADA file's
+``<unit meter=...>`` is applied, as ROS does. Files are
+read once per process (cached by path, size and modification time).
+"""
+
+from __future__ import annotations
+
+import functools
+import importlib.metadata
+import math
+import os
+import warnings
+import xml.etree.ElementTree as ET
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from armlab.errors import ArgumentError, ModelError, ParseError
+from armlab.model import design as _design
+
+__all__ = [
+    "MESH_FORMATS",
+    "MeshWarning",
+    "geometry_shapes",
+    "load_mesh",
+    "mesh_shape",
+    "resolve_mesh",
+    "with_mesh_data",
+]
+
+#: The mesh file suffixes armlab reads (through trimesh).
+MESH_FORMATS = (".stl", ".dae", ".obj", ".ply", ".off", ".glb", ".gltf")
+
+#: Side (m) of the box that stands in for a mesh that cannot be loaded.
+PLACEHOLDER_SIZE = 0.05
+
+_INSTALL_TRIMESH = "reading mesh files needs trimesh: pip install 'armlab[meshes]'"
+_INSTALL_COLLADA = "reading COLLADA (.dae) meshes needs pycollada: pip install 'armlab[meshes]'"
+
+
+class MeshWarning(UserWarning):
+    """A mesh that could not be loaded and is drawn as a box instead."""
+
+
+# --------------------------------------------------------------------------------------------------
+# Resolution
+# --------------------------------------------------------------------------------------------------
+
+
+@functools.lru_cache(maxsize=1)
+def _robot_data_dir() -> Path | None:
+    """The ``example-robot-data`` folder (holding ``robots/``) of the installed package, or None."""
+    try:
+        dist = importlib.metadata.distribution("example-robot-data")
+    except importlib.metadata.PackageNotFoundError:
+        return None
+    marker = "example-robot-data/robots/"
+    for f in dist.files or ():
+        text = str(f).replace("\\", "/")
+        if marker in text:
+            head = text[: text.index(marker) + len("example-robot-data")]
+            return Path(str(dist.locate_file(head)))
+    return None
+
+
+def _package_xml_name(folder: Path) -> str | None:
+    """The ``<name>`` of ``folder/package.xml``, or None."""
+    xml = folder / "package.xml"
+    if not xml.is_file():
+        return None
+    try:
+        name = ET.parse(xml).getroot().findtext("name")
+    except (ET.ParseError, OSError):
+        return None
+    return name.strip() if name else None
+
+
+def _package_roots(name: str, urdf_path: Path | None) -> Iterator[Path]:
+    """The folders that may be the package ``name``, in the order of the module's docstring."""
+    if urdf_path is not None:
+        for folder in Path(urdf_path).resolve().parents:
+            if folder.name == name or _package_xml_name(folder) == name:
+                yield folder
+            yield folder / name
+    for entry in os.environ.get("ROS_PACKAGE_PATH", "").split(os.pathsep):
+        if entry:
+            yield Path(entry) / name
+            if Path(entry).name == name:
+                yield Path(entry)
+    for prefix in os.environ.get("AMENT_PREFIX_PATH", "").split(os.pathsep):
+        if prefix:
+            yield Path(prefix) / "share" / name
+    erd = _robot_data_dir()
+    if erd is not None:
+        if name == erd.name:
+            yield erd
+        yield erd / "robots" / name
+        yield erd.parent / name
+
+
+def _shown(paths: list[Path], limit: int = 8) -> str:
+    text = ", ".join(str(p) for p in paths[:limit])
+    return text + (f" and {len(paths) - limit} more" if len(paths) > limit else "")
+
+
+def _places(urdf_path: str | Path | None) -> str:
+    """Where a package is looked for, in words, for messages."""
+    out = []
+    if urdf_path is not None:
+        out.append(
+            f"the folder of {Path(urdf_path).name} ({Path(urdf_path).resolve().parent}) and its parents"
+        )
+    ros = os.environ.get("ROS_PACKAGE_PATH")
+    out.append(f"ROS_PACKAGE_PATH={ros}" if ros else "ROS_PACKAGE_PATH (not set)")
+    ament = os.environ.get("AMENT_PREFIX_PATH")
+    if ament:
+        out.append(f"AMENT_PREFIX_PATH={ament}")
+    erd = _robot_data_dir()
+    out.append(f"example-robot-data ({erd})" if erd else "example-robot-data (not installed)")
+    return "; ".join(out)
+
+
+def resolve_mesh(uri: str, urdf_path: str | Path | None = None) -> Path:
+    """The file that a URDF's mesh ``filename`` names.
+
+    Args:
+        uri: ``package://NAME/REST``, ``file:///abs/path``, an absolute path, or a path relative
+            to the URDF's folder.
+        urdf_path: the URDF file (its folder and parents are searched); None for a URDF given as
+            text (then only the environment and example-robot-data are searched).
+
+    Returns:
+        The existing file.
+
+    Raises:
+        ParseError: the package cannot be found, or the file is not where the URI points; the
+            message lists every place looked in and what to do.
+    """
+    if not isinstance(uri, str) or not uri.strip():
+        raise ParseError(f"mesh filename: expected a path or package:// URI, got {uri!r}")
+    uri = uri.strip()
+    if uri.startswith("file://"):
+        path = Path(uri[len("file://") :])
+        if path.is_file():
+            return path
+        raise ParseError(f"mesh file {uri!r}: no such file {path}")
+    if uri.startswith("package://"):
+        return _resolve_package(uri, urdf_path)
+    path = Path(uri)
+    if path.is_absolute():
+        if path.is_file():
+            return path
+        raise ParseError(f"mesh file {uri!r}: no such file")
+    if urdf_path is None:
+        tried = [Path.cwd() / path]
+    else:
+        tried = [folder / path for folder in Path(urdf_path).resolve().parents]
+    for candidate in tried:
+        if candidate.is_file():
+            return candidate
+    raise ParseError(
+        f"mesh file {uri!r}: not found relative to the URDF's folder or its parents (looked in "
+        f"{_shown(tried)}); put the mesh there or give the path from the URDF's folder"
+    )
+
+
+def _resolve_package(uri: str, urdf_path: str | Path | None) -> Path:
+    """The file of a ``package://NAME/REST`` URI (see :func:`resolve_mesh`)."""
+    name, _, rest = uri[len("package://") :].partition("/")
+    if not name or not rest:
+        raise ParseError(f"mesh file {uri!r}: expected package://NAME/PATH")
+    roots: list[Path] = []
+    for root in _package_roots(name, Path(urdf_path) if urdf_path is not None else None):
+        if root in roots:
+            continue
+        roots.append(root)
+        if (root / rest).is_file():
+            return root / rest
+    found = [r for r in roots if r.is_dir()]
+    if found:
+        raise ParseError(
+            f"mesh file {uri!r}: package {name!r} found at {_shown(found)}, but it has no file "
+            f"{rest!r}; check the path in the URDF"
+        )
+    raise ParseError(
+        f"mesh file {uri!r}: package {name!r} not found (looked in {_places(urdf_path)}); add the "
+        f"folder that holds {name!r} to ROS_PACKAGE_PATH, or install the description package "
+        "(example-robot-data: pip install 'armlab[robots]')"
+    )
+
+
+# --------------------------------------------------------------------------------------------------
+# Loading
+# --------------------------------------------------------------------------------------------------
+
+
+def _read_collada(path: Path) -> _design.MeshData:
+    """The triangles of a COLLADA file, read with pycollada (the reader trimesh itself uses for
+    DAE, called directly: 3 to 4 times faster than through trimesh's scene): every geometry
+    instance of the scene with its node transforms, polygons split into triangles, the
+    ``<unit meter=...>`` applied."""
+    try:
+        import collada
+    except ImportError:
+        raise ParseError(f"{path}: {_INSTALL_COLLADA}") from None
+    ignore = [collada.common.DaeUnsupportedError, collada.common.DaeBrokenRefError]
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", PendingDeprecationWarning)  # pycollada's np.matrix
+            doc = collada.Collada(str(path), ignore=ignore)
+            vs, fs, n = _collada_triangles(collada, doc)
+        unit = doc.assetInfo.unitmeter or 1.0
+    except Exception as exc:  # pycollada raises many kinds for a bad file
+        raise ParseError(
+            f"{path}: cannot read the COLLADA file ({type(exc).__name__}: {exc})"
+        ) from None
+    if not fs:
+        raise ParseError(f"{path}: the file holds no triangles")
+    return _design.MeshData(np.vstack(vs) * float(unit), np.vstack(fs))
+
+
+def _collada_triangles(collada: Any, doc: Any) -> tuple[list, list, int]:
+    """The vertex and face blocks of every triangle set of a COLLADA scene."""
+    vs: list[np.ndarray] = []
+    fs: list[np.ndarray] = []
+    n = 0
+    for geom in doc.scene.objects("geometry") if doc.scene is not None else ():
+        for prim in geom.primitives():
+            if isinstance(prim, (collada.polylist.BoundPolylist, collada.polygons.BoundPolygons)):
+                prim = prim.triangleset()
+            if not isinstance(prim, collada.triangleset.BoundTriangleSet):
+                continue  # lines and points draw nothing
+            if prim.vertex is None or len(prim.vertex_index) == 0:
+                continue
+            vs.append(np.asarray(prim.vertex, dtype=np.float64))
+            fs.append(np.asarray(prim.vertex_index, dtype=np.int64).reshape(-1, 3) + n)
+            n += len(vs[-1])
+    return vs, fs, n
+
+
+def _read_binary_stl(path: Path) -> _design.MeshData | None:
+    """The triangles of a binary STL file (80-byte header, a uint32 count, 50 bytes a triangle),
+    or None for an ASCII one; read here so that a robot of STL files never pays trimesh's import."""
+    raw = path.read_bytes()
+    if len(raw) < 84:
+        return None
+    count = int(np.frombuffer(raw, "<u4", 1, 80)[0])
+    if len(raw) != 84 + 50 * count or count == 0:
+        return None  # ASCII (or damaged): trimesh reads it
+    rec = np.frombuffer(raw, [("n", "<f4", 3), ("v", "<f4", (3, 3)), ("a", "<u2")], count, 84)
+    vertices = rec["v"].reshape(-1, 3).astype(np.float64)
+    return _design.MeshData(vertices, np.arange(3 * count, dtype=np.int64).reshape(-1, 3))
+
+
+def _read_triangles(path: Path) -> _design.MeshData:
+    """The triangles of one mesh file: COLLADA through pycollada, binary STL directly, the others
+    through trimesh."""
+    if path.suffix.lower() == ".dae":
+        return _read_collada(path)
+    if path.suffix.lower() == ".stl":
+        data = _read_binary_stl(path)
+        if data is not None:
+            return data
+    try:
+        import trimesh
+    except ImportError:
+        raise ParseError(f"{path}: {_INSTALL_TRIMESH}") from None
+    try:
+        mesh = trimesh.load(str(path), force="mesh", process=False, maintain_order=True)
+        faces = np.asarray(mesh.faces) if hasattr(mesh, "faces") else np.zeros((0, 3))
+    except Exception as exc:  # trimesh raises many kinds for a bad file
+        raise ParseError(f"{path}: cannot read the mesh ({type(exc).__name__}: {exc})") from None
+    if len(faces) == 0:
+        raise ParseError(f"{path}: the file holds no triangles")
+    return _design.MeshData(np.asarray(mesh.vertices), faces)
+
+
+@functools.lru_cache(maxsize=512)
+def _cached(path: str, size: int, mtime_ns: int) -> _design.MeshData:
+    return _read_triangles(Path(path))
+
+
+def load_mesh(path: str | Path) -> _design.MeshData:
+    """The triangles of a mesh file (metres for COLLADA with a ``<unit>``; other formats as
+    written), read once per process.
+
+    Raises:
+        ParseError: no such file, a format armlab does not read (with the list it does), a file
+            trimesh cannot read or that holds no triangles, or trimesh/pycollada not installed.
+    """
+    p = Path(path)
+    if p.suffix.lower() not in MESH_FORMATS:
+        raise ParseError(
+            f"{p}: unknown mesh format {p.suffix or '(no suffix)'!r}; armlab reads "
+            f"{', '.join(MESH_FORMATS)} (convert the mesh to STL or OBJ)"
+        )
+    try:
+        st = p.stat()
+    except OSError:
+        raise ParseError(f"{p}: no such mesh file") from None
+    return _cached(str(p.resolve()), st.st_size, st.st_mtime_ns)
+
+
+def with_mesh_data(
+    shape: _design.Shape, model_path: str | Path | None, *, missing: str = "warn"
+) -> _design.Shape:
+    """``shape`` with its mesh triangles loaded (a mesh shape that holds only a file reference,
+    as from a model file), or the shape itself. ``missing`` as in :func:`geometry_shapes`."""
+    if shape.kind != "mesh" or shape.dims["data"] is not None:
+        return shape
+    dims = dict(shape.dims)
+    try:
+        dims["data"] = load_mesh(resolve_mesh(dims["file"], model_path))
+    except ParseError as exc:
+        if missing == "error":
+            raise
+        warnings.warn(f"{exc}; drawn as a box instead", MeshWarning, stacklevel=2)
+        return _placeholder(shape.pose, shape.role)
+    return _design.Shape("mesh", dims, shape.pose, shape.density, shape.material, shape.inertial)
+
+
+# --------------------------------------------------------------------------------------------------
+# URDF geometry
+# --------------------------------------------------------------------------------------------------
+
+
+def _numbers(text: str | None, n: int, where: str, default: str | None = None) -> np.ndarray:
+    if text is None:
+        if default is None:
+            raise ParseError(f"{where}: missing attribute")
+        text = default
+    try:
+        values = np.array([float(x) for x in text.split()])
+    except ValueError:
+        raise ParseError(f"{where}: expected {n} numbers, got {text!r}") from None
+    if len(values) != n or not np.all(np.isfinite(values)):
+        raise ParseError(f"{where}: expected {n} finite numbers, got {text!r}")
+    return values
+
+
+def _origin(element: ET.Element, where: str) -> np.ndarray:
+    """The (4, 4) pose of an element's ``<origin xyz= rpy=>`` (identity when absent)."""
+    pose = np.eye(4)
+    origin = element.find("origin")
+    if origin is not None:
+        xyz = _numbers(origin.get("xyz"), 3, f"{where}/origin/@xyz", "0 0 0")
+        rpy = _numbers(origin.get("rpy"), 3, f"{where}/origin/@rpy", "0 0 0")
+        pose[:3, :3] = _design.rpy_to_matrix(rpy)
+        pose[:3, 3] = xyz
+    return pose
+
+
+def _placeholder(pose: np.ndarray, role: str | None) -> _design.Shape:
+    """The box drawn in place of a mesh that could not be loaded."""
+    dims: dict[str, Any] = {"size": (PLACEHOLDER_SIZE,) * 3}
+    if role is not None:
+        dims["role"] = role
+    return _design.Shape("box", dims, pose, inertial=False)
+
+
+def mesh_shape(
+    filename: str,
+    *,
+    urdf_path: str | Path | None = None,
+    scale: Any = 1.0,
+    pose: Any = None,
+    role: str | None = None,
+) -> _design.Shape:
+    """A ``mesh`` shape with its triangles loaded: ``filename`` resolved by :func:`resolve_mesh`,
+    ``scale`` (a number or 3) applied in the mesh's own axes, then ``pose`` (4, 4, default the
+    identity) in the link frame. Drawn only, no mass (``inertial=False``).
+
+    Raises:
+        ParseError: the file cannot be found or read (see :func:`resolve_mesh`, :func:`load_mesh`).
+    """
+    data = load_mesh(resolve_mesh(filename, urdf_path))
+    dims: dict[str, Any] = {"file": filename, "scale": scale, "data": data}
+    if role is not None:
+        dims["role"] = role
+    return _design.Shape("mesh", dims, np.eye(4) if pose is None else pose, inertial=False)
+
+
+def _primitive(tag: str, geom: ET.Element, where: str) -> dict[str, Any]:
+    keys = {"box": ("size",), "cylinder": ("radius", "length"), "sphere": ("radius",)}[tag]
+    dims: dict[str, Any] = {}
+    for key in keys:
+        values = _numbers(geom.get(key), 3 if key == "size" else 1, f"{where}/@{key}")
+        if (values <= 0).any():
+            raise ModelError(f"{where}/@{key}: expected positive dimensions (m), got {values}")
+        dims[key] = tuple(float(v) for v in values) if key == "size" else float(values[0])
+    return dims
+
+
+def geometry_shapes(
+    element: ET.Element,
+    *,
+    urdf_path: str | Path | None,
+    where: str,
+    kind: str = "visual",
+    missing: str = "warn",
+) -> list[_design.Shape]:
+    """The armlab shapes of one URDF ``<visual>`` or ``<collision>`` element, in its link's frame.
+
+    A ``<box size>``, ``<cylinder radius length>`` or ``<sphere radius>`` becomes that primitive; a
+    ``<mesh filename [scale]>`` a ``mesh`` shape with its triangles loaded (:func:`mesh_shape`).
+    The element's ``<origin>`` places it; every shape is ``inertial=False`` (a URDF's link masses
+    come from its ``<inertial>``) and carries ``role`` = ``kind``.
+
+    Args:
+        element: the ``<visual>`` or ``<collision>`` element.
+        urdf_path: the URDF file, for relative and ``package://`` paths (None for URDF text).
+        where: the element's place for messages, e.g. ``"panda.urdf: link[@name='panda_link1']/
+            visual[1]"``.
+        kind: ``"visual"`` or ``"collision"``.
+        missing: what a mesh that cannot be loaded (file or package not found, unknown format,
+            unreadable) gives: ``"warn"`` a :class:`MeshWarning` and a box of
+            :data:`PLACEHOLDER_SIZE` at the element's origin, ``"error"`` the ParseError.
+
+    Returns:
+        A list of one shape.
+
+    Raises:
+        ParseError: no ``<geometry>``, an unknown geometry element, malformed numbers; a mesh that
+            cannot be loaded with ``missing="error"``.
+        ModelError: a dimension or scale that is not positive.
+    """
+    if kind not in _design.ROLES:
+        raise ArgumentError(f"kind: expected one of {list(_design.ROLES)}, got {kind!r}")
+    if missing not in ("warn", "error"):
+        raise ArgumentError(f"missing: expected 'warn' or 'error', got {missing!r}")
+    pose = _origin(element, where)
+    geometry = element.find("geometry")
+    if geometry is None or len(geometry) == 0:
+        raise ParseError(f"{where}: <{element.tag}> has no <geometry>")
+    geom = geometry[0]
+    gw = f"{where}/geometry/{geom.tag}"
+    if geom.tag in ("box", "cylinder", "sphere"):
+        dims = _primitive(geom.tag, geom, gw)
+        return [_design.Shape(geom.tag, {**dims, "role": kind}, pose, inertial=False)]
+    if geom.tag != "mesh":
+        raise ParseError(
+            f"{gw}: unknown geometry <{geom.tag}>; expected box, cylinder, sphere or mesh"
+        )
+    filename = geom.get("filename")
+    if not filename:
+        raise ParseError(f"{gw}/@filename: missing attribute")
+    scale = _numbers(geom.get("scale"), 3, f"{gw}/@scale", "1 1 1")
+    if (scale <= 0).any() or not all(math.isfinite(s) for s in scale):
+        raise ModelError(f"{gw}/@scale: expected positive factors, got {geom.get('scale')!r}")
+    try:
+        shape = mesh_shape(filename, urdf_path=urdf_path, scale=scale, pose=pose, role=kind)
+    except ParseError as exc:
+        if missing == "error":
+            raise ParseError(f"{gw}: {exc}") from None
+        warnings.warn(
+            f"{gw}: {exc}; drawn as a {PLACEHOLDER_SIZE} m box instead (missing='error' makes "
+            "this an error)",
+            MeshWarning,
+            stacklevel=2,
+        )
+        return [_placeholder(pose, kind)]
+    return [shape]
