@@ -28,6 +28,7 @@ from armlab.model import configs as _configs
 from armlab.model import convert as _convert
 from armlab.model import description as _description
 from armlab.model import design as _design
+from armlab.model import interop as _interop
 from armlab.model import tree as _tree
 from armlab.model.compiled import CompiledMethod, bind_compiled
 from armlab.model.parts import DRIVE_DEFAULTS, Frame, Joint, Link
@@ -266,6 +267,8 @@ class Robot:
         base: Any = None,
         gravity_vector: Sequence[float] = DEFAULT_GRAVITY,
         name: str = "robot",
+        flip: Sequence[bool] | None = None,
+        inertia: str = "strict",
         **kwargs: Any,
     ) -> Robot:
         """A robot from a DH table.
@@ -275,9 +278,13 @@ class Robot:
         "modified" (``RotX(alpha_{i-1}) TransX(a_{i-1}) RotZ(theta_i) TransZ(d_i)``) or "standard"
         (``RotZ(theta_i) TransZ(d_i) TransX(a_i) RotX(alpha_i)``). ``limits``: (n, 2) in m / rad
         (default unlimited). ``masses`` (n,) kg, ``coms`` (n, 3) m and ``inertias`` (n, 3, 3) kg m^2
-        about the CoM, in link frames (omit all three for a kinematics-only robot). ``tool``: (4, 4)
-        T_n_P; ``base``: (4, 4) pose of frame 0 in the world; ``gravity_vector``: (3,) m/s^2 in frame
-        0. Other keywords (``poses``, ``gains``, ``description``...) go to :class:`Robot`.
+        about the CoM, in link frames (omit all three for a kinematics-only robot); ``inertia``:
+        "strict", "repair" or "accept" for a non-physical one. ``tool``: (4, 4) T_n_P; ``base``:
+        (4, 4) pose of frame 0 in the world; ``gravity_vector``: (3,) m/s^2 in frame 0. ``flip``
+        (n,) bools: joints that turn the other way (``theta = -q + offset``, Robotics Toolbox's
+        ``flip``; the robot is then "general", the axis -z). Drive keywords (``viscous``,
+        ``coulomb``, ``rotor_inertia``, ``gear_ratio``, ... a number or (n,) each, at the joint)
+        and others (``poses``, ``gains``, ``description``...) go to :class:`Joint` and :class:`Robot`.
 
         >>> import math
         >>> arm = Robot.from_dh([(1.0, 0, 0, 0), (1.0, 0, 0, 0)], "standard",
@@ -285,19 +292,15 @@ class Robot:
         >>> arm.fk([0.0, math.pi / 2])[:3, 3].round(12).tolist()
         [1.0, 1.0, 0.0]
         """
-        joints, links = _convert.dh_joints_links(
-            dh, convention, joint_types, names, limits, masses, coms, inertias
-        )
-        return cls(
-            name=name,
-            convention=convention,
-            joints=joints,
-            links=links,
-            tool=tool,
-            base=base,
-            gravity_vector=gravity_vector,
-            **kwargs,
-        )
+        table = dict(joint_types=joint_types, names=names, limits=limits, masses=masses)
+        table.update(coms=coms, inertias=inertias, flip=flip, inertia=inertia)
+        kwargs.update(tool=tool, base=base, gravity_vector=gravity_vector, name=name)
+        return _convert.from_dh(cls, dh, convention, table, **kwargs)
+
+    #: ``Robot.from_rtb(dh_robot, inertia="strict")``: a Robotics Toolbox DHRobot, one to one.
+    from_rtb = classmethod(_convert.from_rtb)
+    #: ``robot.to_pinocchio()`` / ``robot.to_mujoco()``: the peer's model through the exports.
+    to_pinocchio, to_mujoco = _interop.to_pinocchio, _interop.to_mujoco
 
     def to_dict(self) -> dict[str, Any]:
         """The description as plain data in SI keys: what the model file holds (``armlab.save``
