@@ -1,8 +1,11 @@
 """``armlab info ROBOT``: a model's DH table, joints and limits (with each joint's parent and mimic
-coupling for a tree), its named frames, and each link's mass properties.
+coupling for a tree), its named frames, and each link's mass properties; ``armlab models``: every
+model ``armlab.load`` knows by name (bundled, and the arms of description packages, installed or not).
 
     armlab info prrr                      # DH table, joints, limits, links' mass properties
     armlab info prrr --json               # the same in SI units, for scripts
+    armlab info panda                     # an arm of example-robot-data, with its source and licence
+    armlab models                         # bundled models and the zoo, with what to install
 
 :func:`register` adds the command to the ``armlab`` typer app; :func:`print_info` prints its tables
 for other commands (``armlab demo``).
@@ -20,8 +23,10 @@ from rich.table import Table
 import armlab
 from armlab.cli._common import ROBOT_HELP, console, load_robot, print_json
 from armlab.cli._tables import fmt, table
+from armlab.io import zoo
+from armlab.io.load import MODELS_DIR
 
-__all__ = ["info", "info_dict", "print_info", "register"]
+__all__ = ["info", "info_dict", "models", "print_info", "register"]
 
 
 def _small(v: float, m: np.ndarray) -> str:
@@ -255,12 +260,58 @@ def info(
 ) -> None:
     """Show a robot: its DH table, joints and limits, and each link's mass properties."""
     r = load_robot(robot)
+    arm = _zoo_entry(robot)
+    lic = zoo.licence(arm) if arm is not None else None
     if as_json:
-        print_json(info_dict(r))
+        d = info_dict(r)
+        if lic is not None:
+            d["licence"] = lic
+        print_json(d)
         return
     print_info(r)
+    if lic is not None:
+        console.print(
+            f"licence: {lic['licence']} (stated in {lic['licence_file']})", highlight=False
+        )
+
+
+def _zoo_entry(robot: str) -> zoo.ZooEntry | None:
+    """The zoo entry a ROBOT argument names (not a bundled name, not a path), else None."""
+    if robot in armlab.bundled_models() or "/" in robot or "." in robot:
+        return None
+    return zoo.entry(robot)
+
+
+def models(
+    as_json: Annotated[bool, typer.Option("--json", help="Print JSON instead of a table.")] = False,
+) -> None:
+    """List every model armlab.load knows by name: the bundled ones and the arms of description
+    packages (installed or not, with what to install and their licence)."""
+    rows = zoo.listing({b: MODELS_DIR / f"{b}.toml" for b in armlab.bundled_models()})
+    if as_json:
+        print_json(rows)
+        return
+    console.print(
+        table(
+            "Models by name (armlab.load(name), armlab info NAME)",
+            ("name", "kind", "description", "package", "installed", "licence"),
+            left=("name", "kind", "description", "package", "installed", "licence"),
+            rows=[
+                (
+                    r["name"] + (f" ({', '.join(r['aliases'])})" if r["aliases"] else ""),
+                    r["kind"],
+                    r["description"],
+                    r["package"],
+                    "yes" if r["installed"] else f"no: {r['install']}",
+                    r["licence"],
+                )
+                for r in rows
+            ],
+        )
+    )
 
 
 def register(app: typer.Typer) -> None:
-    """Adds ``info`` to ``app``."""
+    """Adds ``info`` and ``models`` to ``app``."""
     app.command(name="info")(info)
+    app.command(name="models")(models)
