@@ -15,15 +15,16 @@
     copy and armlab's), so the one-to-one mapping of every other field is still checked.
 - RTB's own defects, each recorded by a test that fails once RTB changes (Pinocchio, armlab and RTB's
   Python path agree where its C path does not):
-  1. The C ``rne`` (``DHRobot.rne``, ``frne``) with a **prismatic first joint**: in the standard
-     convention the gravity torque is wrong whenever gravity has a component across joint 1's axis
-     in frame 0 (a horizontal gravity, or a tilted base); in the modified convention it also drops
-     the joint's own acceleration (``tau_1`` misses ``M_11 qdd_1``, even without gravity) and gets
-     gravity wrong when joint 1's axis is not vertical. RTB's ``P8`` (a Puma on an XY table) shows it:
-     its C ``rne`` is off by 228 N.
+  1. The C ``rne`` (``DHRobot.rne``, ``frne``) with a **prismatic first joint**: the gravity torque
+     is wrong whenever gravity is not along joint 1's axis (in the standard convention, whose joint 1
+     moves along z0, whenever gravity has a horizontal component in frame 0: a tilted gravity or
+     base); in the modified convention it also drops the joint's own acceleration (``tau_1`` misses
+     ``M_11 qdd_1``, even without gravity). With a revolute first joint both paths agree. RTB's ``P8`` (a Puma on an XY table) shows it:
+     its C ``rne`` is off by up to 240 N (its base turns the table's axes horizontal).
   2. A **flipped joint** (``flip=True``) in both paths: ``fkine`` turns the joint the other way but
      ``rne`` and ``rne_python`` use ``+z qd`` for its velocity, so the dynamics are those of a
-     different arm (off by 50 N m on the test arm below).
+     different arm (off by up to 3 N m in the standard and 16 N m in the modified convention on
+     the test arm below).
   3. Data: ``IRB140``'s link 2 CoM is (198290, 9730, 92430) m and link 3's (-4.56, -79.96, -5.86) m
      (millimetres or worse taken as metres), and its wrist links have no mass and no inertia, so
      its mass matrix is singular; the regularised copy puts those CoMs at the link frames.
