@@ -254,3 +254,35 @@ def test_batch_runs_take_their_own_noise_seeds():
     assert not np.array_equal(out[0].q, out[1].q)
     single = armlab.simulate(robot, pd, armlab.Step(q0 + 0.05), seed=2, **kw)
     np.testing.assert_array_equal(out[1].q, single.q)
+
+
+def test_a_run_is_a_whole_number_of_steps_and_fits_in_memory():
+    """A duration that dt does not divide is refused with the two durations that would do (the run
+    used to end past it); a delay longer than the run, and a run whose trajectory would not fit in
+    memory, are refused saying how much it would take, before anything is allocated."""
+    robot = armlab.load("prrr")
+    q0 = robot.pose("home")
+    ctl, ref = armlab.PD.from_robot(robot), armlab.Step(q0)
+    with pytest.raises(
+        armlab.ArgumentError,
+        match=r"duration: 0.025 s is not a whole number of steps of dt = 0.01 s .* 0.02 s or 0.03 s",
+    ):
+        armlab.simulate(robot, ctl, ref, q0=q0, duration=0.025, dt=0.01)
+    with pytest.raises(armlab.ArgumentError, match="not a whole number of steps"):
+        armlab.simulate(robot, ctl, ref, q0=q0, duration=0.001, dt=0.1)
+    traj = armlab.simulate(robot, ctl, ref, q0=q0, duration=0.03, dt=0.01)
+    assert traj.t[-1] == pytest.approx(0.03) and len(traj.t) == 4
+    with pytest.raises(
+        armlab.ArgumentError, match="delay: 1000000000 control samples is longer than the run"
+    ):
+        armlab.simulate(robot, ctl, ref, q0=q0, duration=0.05, dt=1e-3, delay=10**9)
+    with pytest.raises(armlab.ArgumentError, match=r"needs 20.0 GB for its trajectory"):
+        armlab.simulate(robot, ctl, ref, q0=q0, duration=1e5, dt=1e-3)
+    with pytest.raises(armlab.ArgumentError, match="too many"):
+        armlab.simulate(robot, ctl, ref, q0=q0, duration=1e6, dt=1e-3)
+
+
+def test_jdot_qd_of_huge_rates_is_an_error_not_inf():
+    robot = armlab.load("prrr")
+    with pytest.raises(armlab.NumericalError, match="not finite"):
+        robot.jacobian_dot_qd(robot.pose("home"), [1e200] * 4)

@@ -272,5 +272,13 @@ pub fn frame_jacobian_dot_qd(
             (rt * (a_p - w.cross(&v_p)), rt * alpha)
         }
     };
-    Ok([lin[0], lin[1], lin[2], ang[0], ang[1], ang[2]])
+    let out = [lin[0], lin[1], lin[2], ang[0], ang[1], ang[2]];
+    if out.iter().any(|v| !v.is_finite()) {
+        // qd of ~1e154 and more overflows the products w x (w x r)
+        return Err(crate::error::Error::Numerical {
+            reason: "Jdot qd is not finite (the inputs are too large for double precision)"
+                .to_string(),
+        });
+    }
+    Ok(out)
 }

@@ -132,11 +132,56 @@ impl SimOptions {
                 "expected at least 1 physics step per control period".into(),
             ));
         }
-        let steps = (self.duration / self.dt - 1e-9).ceil() as usize;
-        if steps > 100_000_000 {
+        // A run is a whole number of steps: ending past the duration (or before it) would be a
+        // silent change of what was asked for.
+        let ratio = self.duration / self.dt;
+        let whole = ratio.round();
+        if !(whole >= 1.0 && (ratio - whole).abs() <= 1e-6 * whole.max(1.0)) {
             return Err(bad(
                 "duration",
-                format!("{steps} steps is too many (dt too small?)"),
+                format!(
+                    "{} s is not a whole number of steps of dt = {} s ({ratio:.6} steps); give a \
+                     duration of {} s or {} s, or a dt that divides it",
+                    self.duration,
+                    self.dt,
+                    ratio.floor().max(1.0) * self.dt,
+                    ratio.ceil().max(1.0) * self.dt
+                ),
+            ));
+        }
+        if whole > 1e8 {
+            return Err(bad(
+                "duration",
+                format!(
+                    "{whole:.0} steps of dt = {} s is too many (at most 1e8); enlarge dt or \
+                     shorten the run",
+                    self.dt
+                ),
+            ));
+        }
+        let steps = whole as usize;
+        // The trajectory holds t and six (rows, n) arrays of f64.
+        let bytes = (steps as f64 + 1.0) * (1.0 + 6.0 * n as f64) * 8.0;
+        if bytes > MAX_TRAJECTORY_BYTES {
+            return Err(bad(
+                "duration",
+                format!(
+                    "a run of {steps} steps of {n} joints needs {:.1} GB for its trajectory (at \
+                     most {:.0} GB); enlarge dt or shorten the run (or run it in pieces)",
+                    bytes / 1e9,
+                    MAX_TRAJECTORY_BYTES / 1e9
+                ),
+            ));
+        }
+        let samples = steps.div_ceil(self.control_every.max(1)) + 1;
+        if self.delay > samples {
+            return Err(bad(
+                "delay",
+                format!(
+                    "{} control samples is longer than the run ({samples} control samples); \
+                     expected at most {samples}",
+                    self.delay
+                ),
             ));
         }
         self.integrator.validate()?;
@@ -162,6 +207,22 @@ impl SimOptions {
         }
         Ok(steps)
     }
+}
+
+/// The largest trajectory a run may allocate, bytes (16 GB).
+const MAX_TRAJECTORY_BYTES: f64 = 16e9;
+
+/// `len` zeros, or an error saying how much memory was asked for when the allocation fails.
+fn zeros(len: usize, what: &str) -> Result<Vec<f64>> {
+    let mut v = Vec::new();
+    v.try_reserve_exact(len).map_err(|_| Error::Numerical {
+        reason: format!(
+            "{what}: could not allocate {:.2} GB ({len} values); shorten the run or enlarge dt",
+            len as f64 * 8.0 / 1e9
+        ),
+    })?;
+    v.resize(len, 0.0);
+    Ok(v)
 }
 
 /// A simulated run: samples at `t_k = k dt`, k = 0..=steps, each row n values (row-major).
@@ -263,13 +324,13 @@ pub fn simulate(
     let rows = opts.samples(n)?;
     let mut out = Trajectory {
         n,
-        t: vec![0.0; rows],
-        q: vec![0.0; rows * n],
-        qd: vec![0.0; rows * n],
-        qdd: vec![0.0; rows * n],
-        tau: vec![0.0; rows * n],
-        q_ref: vec![0.0; rows * n],
-        qd_ref: vec![0.0; rows * n],
+        t: zeros(rows, "trajectory")?,
+        q: zeros(rows * n, "trajectory")?,
+        qd: zeros(rows * n, "trajectory")?,
+        qdd: zeros(rows * n, "trajectory")?,
+        tau: zeros(rows * n, "trajectory")?,
+        q_ref: zeros(rows * n, "trajectory")?,
+        qd_ref: zeros(rows * n, "trajectory")?,
         evaluations: 0,
     };
     let buffers = TrajectoryMut {
@@ -369,8 +430,8 @@ pub fn simulate_into(
     let mut dx = vec![0.0; 2 * n];
     // Ring buffer of the last `delay + 1` measurements: sample c lives in slot c % slots.
     let slots = opts.delay + 1;
-    let mut ring_q = vec![0.0; slots * n];
-    let mut ring_qd = vec![0.0; slots * n];
+    let mut ring_q = zeros(slots * n, "delay")?;
+    let mut ring_qd = zeros(slots * n, "delay")?;
     let mut sample = 0usize;
     // Counters in place of `k % control_every` and `sample % slots` (integer divisions, each
     // costing more than the rest of the loop's bookkeeping).

@@ -60,17 +60,20 @@ impl Controller for PyLaw {
         tau: &mut [f64],
     ) -> armlab_core::Result<()> {
         Python::attach(|py| -> armlab_core::Result<()> {
-            let args = (
-                input.t,
-                pool::array_from_slice(py, input.q),
-                pool::array_from_slice(py, input.qd),
-                pool::array_from_slice(py, input.q_ref),
-                pool::array_from_slice(py, input.qd_ref),
-            );
             let fail = |reason: String| Error::InvalidArgument {
                 what: "python controller".into(),
                 reason,
             };
+            let arr = |v: &[f64]| {
+                pool::array_from_slice(py, v).map_err(|e| fail(format!("its input: {e}")))
+            };
+            let args = (
+                input.t,
+                arr(input.q)?,
+                arr(input.qd)?,
+                arr(input.q_ref)?,
+                arr(input.qd_ref)?,
+            );
             let out = self
                 .law
                 .bind(py)
@@ -294,10 +297,11 @@ fn simulate<'py>(
     let rows = o.samples(n).map_err(to_py_err)?;
     // The six (rows, n) arrays in one block: one allocation, whose pages the allocator keeps from
     // one run to the next (seven separate ones are returned to the system and faulted in again).
-    // SAFETY: uninitialised; `simulate_into` writes every element when it succeeds, and on an error
-    // the arrays are dropped unseen.
-    let block = unsafe { PyArray3::<f64>::new(py, [6, rows, n], false) };
-    let times = unsafe { PyArray1::<f64>::new(py, [rows], false) };
+    // From numpy.empty: a MemoryError saying how much, not a panic, when they cannot be had;
+    // uninitialised, `simulate_into` writes every element when it succeeds, and on an error the
+    // arrays are dropped unseen.
+    let block = pool::large_array(py, &[6, rows, n])?.cast_into::<PyArray3<f64>>()?;
+    let times = pool::large_array(py, &[rows])?.cast_into::<PyArray1<f64>>()?;
     // SAFETY: both arrays were just created here and are not shared.
     let (b, t) = unsafe { (block.as_slice_mut()?, times.as_slice_mut()?) };
     let mut parts = b.chunks_exact_mut(rows * n);

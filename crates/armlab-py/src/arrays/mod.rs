@@ -170,7 +170,7 @@ pub(crate) fn fill<'py>(
     }
     // SAFETY: uninitialised (or a pooled array no one else refers to); `f` writes every element
     // before Python can see it.
-    let arr = unsafe { pool::result_array(py, shape) };
+    let arr = unsafe { pool::result_array(py, shape) }?;
     // SAFETY: a C-contiguous float64 array from `result_array`, referenced by no one else.
     let view = unsafe { arr.cast_unchecked::<numpy::PyArrayDyn<f64>>() };
     f(unsafe { view.as_slice_mut()? })?;

@@ -83,6 +83,28 @@ impl Slot {
     }
 }
 
+/// Results of more values than this (8 MB) are allocated through `numpy.empty`, whose failure is a
+/// `MemoryError` that can be reported, where numpy's C constructor would fail into a panic.
+const FALLIBLE_ABOVE: usize = 1 << 20;
+
+/// A new C-contiguous float64 array of `shape` from `numpy.empty`: a `MemoryError` saying how much
+/// was asked for when it cannot be had.
+pub(crate) fn large_array<'py>(py: Python<'py>, shape: &[usize]) -> PyResult<Bound<'py, PyAny>> {
+    let dims = pyo3::types::PyTuple::new(py, shape)?;
+    let np = py.import("numpy")?;
+    np.getattr("empty")?.call1((dims,)).map_err(|e| {
+        if !e.is_instance_of::<pyo3::exceptions::PyMemoryError>(py) {
+            return e;
+        }
+        let values = shape.iter().fold(1.0f64, |a, &b| a * b as f64);
+        pyo3::exceptions::PyMemoryError::new_err(format!(
+            "could not allocate {:.2} GB for a result of shape {shape:?}: pass a smaller batch \
+             (or out= an array you have)",
+            values * 8.0 / 1e9
+        ))
+    })
+}
+
 /// A new uninitialised C-contiguous float64 array of `shape`.
 ///
 /// # Safety
@@ -119,14 +141,20 @@ fn slot_of(arr: &Bound<'_, PyAny>) -> Slot {
 /// # Safety
 /// The caller must write every element before Python code can read the array (on an error the
 /// array may be dropped unwritten: it returns to the pool, unseen).
-pub(crate) unsafe fn result_array<'py>(py: Python<'py>, shape: &[usize]) -> Bound<'py, PyAny> {
-    let size: usize = shape.iter().product();
+pub(crate) unsafe fn result_array<'py>(
+    py: Python<'py>,
+    shape: &[usize],
+) -> PyResult<Bound<'py, PyAny>> {
+    let size = shape.iter().try_fold(1usize, |a, &b| a.checked_mul(b));
+    let Some(size) = size.filter(|&s| s <= FALLIBLE_ABOVE) else {
+        return large_array(py, shape);
+    };
     if cfg!(any(Py_GIL_DISABLED, PyPy, GraalPy))
         || shape.len() > MAX_DIMS
         || size > MAX_ELEMENTS
         || size == 0
     {
-        return unsafe { new_array(py, shape) };
+        return Ok(unsafe { new_array(py, shape) });
     }
     let (arr, evicted) = POOL.with(|cell| {
         // Nothing in here runs Python code (only numpy's allocator; an evicted array is dropped
@@ -166,17 +194,20 @@ pub(crate) unsafe fn result_array<'py>(py: Python<'py>, shape: &[usize]) -> Boun
         (arr, evicted)
     });
     drop(evicted);
-    arr
+    Ok(arr)
 }
 
 /// A float64 array of shape `(len,)` holding a copy of `values` (pooled as [`result_array`]).
-pub(crate) fn array_from_slice<'py>(py: Python<'py>, values: &[f64]) -> Bound<'py, PyAny> {
+pub(crate) fn array_from_slice<'py>(
+    py: Python<'py>,
+    values: &[f64],
+) -> PyResult<Bound<'py, PyAny>> {
     // SAFETY: every element is written below before the array is returned.
-    let arr = unsafe { result_array(py, &[values.len()]) };
+    let arr = unsafe { result_array(py, &[values.len()]) }?;
     // SAFETY: a C-contiguous float64 array of `values.len()` elements no one else refers to.
     unsafe {
         let view = arr.cast_unchecked::<PyArrayDyn<f64>>();
         std::ptr::copy_nonoverlapping(values.as_ptr(), view.data(), values.len());
     }
-    arr
+    Ok(arr)
 }
