@@ -227,7 +227,9 @@ def simulate(
 ) -> Trajectory:
     """Simulates ``robot`` under ``controller`` following ``reference`` for ``duration`` s.
 
-    ``q0``, ``qd0`` (n,): initial state (None: zeros). ``dt`` (s): physics step and output interval.
+    ``q0``, ``qd0`` (n,): initial state (None: zeros). ``dt`` (s): physics step and output interval;
+    ``duration`` must be a whole number of steps (within 1e-6 of a step: the run ends exactly there),
+    the trajectory at most 16 GB and ``delay`` at most the run's control samples.
     ``integrator``: "semi_implicit_euler", "rk4" or "dopri5" (adaptive, ``rtol``/``atol``, output
     every ``dt``). ``control_dt`` (s, a multiple of dt; default dt): the controller's period, efforts
     held in between (zero-order hold). ``noise``/``noise_qd``: standard deviations of Gaussian noise
