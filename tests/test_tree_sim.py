@@ -13,6 +13,7 @@ to 1e-8 of the torque scale."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -193,6 +194,9 @@ def test_batch_runs_equal_single_runs(panda):
 
 @pytest.mark.parametrize(("integrator", "tol"), [("rk4", 2e-7), ("dopri5", 1e-9)])
 def test_a_passive_tree_conserves_energy(robot, integrator, tol):
+    # the files' joint damping taken out: a passive tree without friction keeps its energy
+    bare = [dataclasses.replace(j, viscous=0.0, coulomb=0.0, stribeck=0.0) for j in robot.joints]
+    robot = robot._replaced(joints=bare)
     assert not (robot.viscous.any() or robot.coulomb.any() or robot.stribeck.any())
     q0 = _pose(robot)
     qd0 = _offset(robot, 0.5)

@@ -43,7 +43,8 @@ def err_console() -> Console:
 
 
 ROBOT_HELP = (
-    "A bundled model name (" + ", ".join(armlab.bundled_models()) + ") or a .toml/.urdf path."
+    "A bundled model name (" + ", ".join(armlab.bundled_models()) + "), an arm of an installed "
+    "description package (armlab models lists them) or a .toml/.urdf/.xml (MJCF) path."
 )
 JSON_HELP = "Print JSON (SI units)."
 
