@@ -38,11 +38,12 @@ pub enum JointType {
 /// Inertial parameters of one rigid body.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Inertial {
-    /// Mass, kg (> 0).
+    /// Mass, kg (>= 0).
     pub mass: f64,
     /// Centre of mass, m.
     pub com: Vec3,
-    /// Inertia tensor about the centre of mass, kg m^2 (symmetric positive definite).
+    /// Inertia tensor about the centre of mass, kg m^2 (symmetric positive semi-definite, meeting
+    /// the triangle inequality, unless the builder accepts it as given).
     pub inertia: Mat3,
 }
 
@@ -66,14 +67,42 @@ impl Inertial {
         }
     }
 
-    /// Checks that the body is physical: finite, mass > 0, inertia symmetric positive definite and
-    /// meeting the triangle inequality of its principal moments.
+    /// Checks that the body is physical: finite, mass >= 0 (zero-mass bodies and point masses are
+    /// allowed; whether the mass matrix stays positive definite is [`ModelBuilder::build`]'s check),
+    /// inertia symmetric, positive semi-definite and meeting the triangle inequality of its
+    /// principal moments (each to 1e-9 of the largest moment).
     pub fn validate(&self, what: &str) -> Result<()> {
+        self.validate_finite(what)?;
+        let bad = |reason: String| Error::InvalidModel {
+            reason: format!(
+                "{what}: {reason}; correct the inertial, or accept it as given \
+                 (ModelBuilder::accept_inertia)"
+            ),
+        };
+        let eig = nalgebra::SymmetricEigen::new(self.inertia).eigenvalues;
+        let mut p = [eig[0], eig[1], eig[2]];
+        p.sort_by(f64::total_cmp);
+        let tol = 1e-9 * p[0].abs().max(p[2].abs());
+        if p[0] < -tol {
+            return Err(bad(format!(
+                "inertia must be positive semi-definite; principal moments are {p:?} kg m^2"
+            )));
+        }
+        if p[0] + p[1] < p[2] - tol {
+            return Err(bad(format!(
+                "principal moments {p:?} kg m^2 break the triangle inequality I1 + I2 >= I3"
+            )));
+        }
+        Ok(())
+    }
+
+    /// Checks what every body needs, physical or not: finite values, mass >= 0, a symmetric inertia.
+    pub fn validate_finite(&self, what: &str) -> Result<()> {
         let bad = |reason: String| Error::InvalidModel {
             reason: format!("{what}: {reason}"),
         };
-        if !self.mass.is_finite() || self.mass <= 0.0 {
-            return Err(bad(format!("mass must be > 0 kg, got {}", self.mass)));
+        if !self.mass.is_finite() || self.mass < 0.0 {
+            return Err(bad(format!("mass must be >= 0 kg, got {}", self.mass)));
         }
         if self.com.iter().any(|v| !v.is_finite()) {
             return Err(bad(format!(
@@ -88,21 +117,6 @@ impl Inertial {
         let scale = i.abs().max().max(f64::MIN_POSITIVE);
         if (i - i.transpose()).abs().max() > 1e-9 * scale {
             return Err(bad(format!("inertia is not symmetric: {i}")));
-        }
-        let eig = nalgebra::SymmetricEigen::new(*i).eigenvalues;
-        let mut p = [eig[0], eig[1], eig[2]];
-        p.sort_by(f64::total_cmp);
-        if p[0] <= 0.0 {
-            return Err(bad(format!(
-                "inertia must be positive definite; principal moments are {:?} kg m^2",
-                p
-            )));
-        }
-        if p[0] + p[1] < p[2] * (1.0 - 1e-9) {
-            return Err(bad(format!(
-                "principal moments {:?} kg m^2 break the triangle inequality I1 + I2 >= I3",
-                p
-            )));
         }
         Ok(())
     }
@@ -484,6 +498,7 @@ pub struct ModelBuilder {
     names: Option<(String, Vec<String>, String)>,
     frames: Vec<(String, Option<usize>, Se3)>,
     mimics: Vec<(usize, usize, f64, f64)>,
+    accept_inertia: bool,
 }
 
 impl ModelBuilder {
@@ -546,6 +561,14 @@ impl ModelBuilder {
         self
     }
 
+    /// With `true`, takes every body's inertia as given: only finite values, mass >= 0 and symmetry
+    /// are checked, not positive semi-definiteness nor the triangle inequality (published data
+    /// that is not physical). The mass matrix check of [`ModelBuilder::build`] still applies.
+    pub fn accept_inertia(mut self, accept: bool) -> Self {
+        self.accept_inertia = accept;
+        self
+    }
+
     /// Validates everything and builds the model.
     pub fn build(self) -> Result<Model> {
         let nb = self.joints.len();
@@ -571,7 +594,7 @@ impl ModelBuilder {
         let parents = resolve_parents(&self.parents)?;
         let mut joints: Vec<Joint> = Vec::with_capacity(nb);
         for (i, s) in self.joints.iter().enumerate() {
-            check_joint(i, s)?;
+            check_joint(i, s, self.accept_inertia)?;
             let parent_post = parents[i].map_or(Se3::identity(), |p| joints[p].link_offset);
             joints.push(Joint {
                 joint_type: s.joint_type,
@@ -601,13 +624,14 @@ impl ModelBuilder {
         let chain = (0..nb).all(|i| parents[i] == i.checked_sub(1))
             && independent.len() == nb
             && tool_joint == nb - 1;
-        let inertias = joints
+        let inertias: Vec<RigidInertia> = joints
             .iter()
             .map(|j| RigidInertia::new(j.body.mass, &j.body.com, &j.body.inertia))
             .collect();
         let armatures = joints.iter().map(|j| j.drive.armature()).collect();
         let ideal_drives = joints.iter().all(|j| j.drive.is_ideal());
         let tool_in_joint = joints[tool_joint].link_offset.mul(&tool_in_link);
+        check_mass_matrix(&joints, &inertias, &couplings, &frames)?;
         Ok(Model {
             joints,
             inertias,
@@ -626,8 +650,9 @@ impl ModelBuilder {
     }
 }
 
-/// Checks one joint's values (placements, offset, limits, body, drive).
-fn check_joint(i: usize, s: &JointSpec) -> Result<()> {
+/// Checks one joint's values (placements, offset, limits, body, drive); with `accept_inertia` the
+/// body's inertia is taken as given.
+fn check_joint(i: usize, s: &JointSpec, accept_inertia: bool) -> Result<()> {
     check_rigid(&format!("joint {i} placement"), &s.pre)?;
     check_rigid(&format!("joint {i} link offset"), &s.post)?;
     if !s.offset.is_finite() {
@@ -648,8 +673,73 @@ fn check_joint(i: usize, s: &JointSpec) -> Result<()> {
             });
         }
     }
-    s.body.validate(&format!("link {}", i + 1))?;
+    let what = format!("link {}", i + 1);
+    if accept_inertia {
+        s.body.validate_finite(&what)?;
+    } else {
+        s.body.validate(&what)?;
+    }
     s.drive.validate(&format!("joint {i}"))
+}
+
+/// Checks that the mass matrix is positive definite where the model's structure decides it: the
+/// diagonal entry of each coordinate, `M_cc = sum_j G_jc^2 (S_j^T Ic_j S_j + armature_j)` over the
+/// joints that follow it (Ic_j the composite inertia of joint j's subtree, Featherstone 2008, Table
+/// 6.2), must be positive. It is evaluated at one fixed, generic configuration (`q_c = 0.37 + 0.61
+/// c`): an entry that vanishes there vanishes for every configuration but a set of measure zero,
+/// so this finds the bodies that move nothing (a massless leaf link on a revolute joint, a point
+/// mass on its joint's axis), not configurations where an arm is singular.
+fn check_mass_matrix(
+    joints: &[Joint],
+    inertias: &[RigidInertia],
+    couplings: &[Coupling],
+    frames: &[Frame],
+) -> Result<()> {
+    let nb = joints.len();
+    // composite inertias in each joint frame, leaves first (children come after their parents)
+    let mut ic: Vec<RigidInertia> = inertias.to_vec();
+    for i in (0..nb).rev() {
+        let c = &couplings[i];
+        let q = c.multiplier * (0.37 + 0.61 * c.index as f64) + c.offset + joints[i].offset;
+        let x = match joints[i].joint_type {
+            JointType::Revolute => joints[i].placement.mul_rot_z(q),
+            JointType::Prismatic => joints[i].placement.mul_trans_z(q),
+        };
+        if let Some(p) = joints[i].parent {
+            let moved = x.act_inertia(&ic[i]);
+            let sum = &mut ic[p];
+            sum.mass += moved.mass;
+            sum.h += moved.h;
+            sum.ibar += moved.ibar;
+        }
+    }
+    let ncoord = couplings.iter().map(|c| c.index + 1).max().unwrap_or(0);
+    let mut diag = vec![0.0; ncoord];
+    for (i, j) in joints.iter().enumerate() {
+        let d = match j.joint_type {
+            JointType::Revolute => ic[i].ibar[(2, 2)],
+            JointType::Prismatic => ic[i].mass,
+        } + j.drive.armature();
+        let m = couplings[i].multiplier;
+        diag[couplings[i].index] += m * m * d;
+    }
+    let scale = diag.iter().fold(0.0f64, |a, &d| a.max(d.abs()));
+    for (i, c) in couplings.iter().enumerate() {
+        if c.mimic || diag[c.index] > 1e-12 * scale {
+            continue;
+        }
+        return Err(Error::InvalidModel {
+            reason: format!(
+                "joint {i} (link {:?}): the body it moves and every body it carries have no mass \
+                 and no inertia about its axis (mass matrix entry {:e}), so the mass matrix is not \
+                 positive definite; give that link a mass or an inertia about the joint's axis, \
+                 or make the joint fixed",
+                frames[i + 1].name,
+                diag[c.index]
+            ),
+        });
+    }
+    Ok(())
 }
 
 /// `λ(i)` of every joint; each parent must come before its child (so there is no cycle and one

@@ -225,36 +225,111 @@ fn bad_input_is_an_error_not_a_panic() {
 fn builder_rejects_non_physical_bodies() {
     let dh = row(0.0, 0.0, 0.0, 0.0, JointType::Revolute);
     let mut spec = JointSpec::from_dh(&dh, Convention::Modified);
-    let cases = [
+    let diag = |a, b, c| armlab_core::spatial::Mat3::from_diagonal(&Vec3::new(a, b, c));
+    let unphysical = [
         Inertial {
-            mass: 0.0,
-            ..Inertial::negligible()
+            mass: 1.0,
+            com: Vec3::zeros(),
+            inertia: diag(1.0, 1.0, 3.0), // I1 + I2 < I3
         },
+        Inertial {
+            mass: 1.0,
+            com: Vec3::zeros(),
+            inertia: diag(1.0, -1.0, 1.0), // not positive semi-definite
+        },
+    ];
+    for body in unphysical {
+        spec.body = body;
+        let r = ModelBuilder::new().joint(spec.clone()).build();
+        assert!(
+            matches!(&r, Err(armlab_core::Error::InvalidModel { reason }) if reason.contains("accept_inertia")),
+            "{body:?}: {r:?}"
+        );
+        // taken as given on request
+        let m = ModelBuilder::new()
+            .joint(spec.clone())
+            .accept_inertia(true)
+            .build();
+        assert!(m.is_ok(), "{body:?}");
+    }
+    let broken = [
         Inertial {
             mass: -1.0,
             ..Inertial::negligible()
         },
         Inertial {
-            mass: 1.0,
-            com: Vec3::zeros(),
-            inertia: armlab_core::spatial::Mat3::from_diagonal(&Vec3::new(1.0, 1.0, 3.0)),
-        },
-        Inertial {
-            mass: 1.0,
-            com: Vec3::zeros(),
-            inertia: armlab_core::spatial::Mat3::from_diagonal(&Vec3::new(1.0, -1.0, 1.0)),
+            mass: f64::NAN,
+            ..Inertial::negligible()
         },
     ];
-    for body in cases {
+    for body in broken {
         spec.body = body;
-        let r = ModelBuilder::new().joint(spec.clone()).build();
-        assert!(
-            matches!(r, Err(armlab_core::Error::InvalidModel { .. })),
-            "{body:?}"
-        );
+        for accept in [false, true] {
+            let r = ModelBuilder::new()
+                .joint(spec.clone())
+                .accept_inertia(accept)
+                .build();
+            assert!(matches!(r, Err(armlab_core::Error::InvalidModel { .. })));
+        }
     }
     spec.body = Inertial::negligible();
     spec.limits = [1.0, 1.0];
     assert!(ModelBuilder::new().joint(spec).build().is_err());
     assert!(ModelBuilder::new().build().is_err());
+}
+
+/// Zero-mass bodies and point masses are accepted wherever the mass matrix stays positive definite;
+/// a joint that moves no mass and no inertia is an error naming its link and saying what to do.
+#[test]
+fn builder_accepts_massless_bodies_while_the_mass_matrix_is_positive_definite() {
+    let revolute = |a: f64, body: Inertial| {
+        let mut s = JointSpec::from_dh(
+            &row(a, 0.0, 0.0, 0.0, JointType::Revolute),
+            Convention::Modified,
+        );
+        s.body = body;
+        s
+    };
+    let none = Inertial {
+        mass: 0.0,
+        com: Vec3::zeros(),
+        inertia: armlab_core::spatial::Mat3::zeros(),
+    };
+    let point = |x: f64| Inertial {
+        mass: 2.0,
+        com: Vec3::new(x, 0.0, 0.0),
+        inertia: armlab_core::spatial::Mat3::zeros(),
+    };
+    // a massless first link carrying a point mass off both axes: M is positive definite
+    let ok = ModelBuilder::new()
+        .joint(revolute(0.0, none))
+        .joint(revolute(0.5, point(0.3)))
+        .build()
+        .expect("a massless link with a massive child");
+    let mut d = Data::new(&ok);
+    let mut m = vec![0.0; 4];
+    armlab_core::dynamics::crba::mass_matrix(&ok, &mut d, &[0.2, -0.4], &mut m).expect("crba");
+    assert!(m[0] > 0.0 && m[0] * m[3] - m[1] * m[2] > 0.0, "{m:?}");
+    // a massless leaf link, and a point mass on its joint's axis: no inertia about the axis
+    for leaf in [none, point(0.0)] {
+        let r = ModelBuilder::new()
+            .joint(revolute(0.0, point(0.4)))
+            .joint(revolute(0.5, leaf))
+            .build();
+        match r {
+            Err(armlab_core::Error::InvalidModel { reason }) => {
+                assert!(reason.contains("joint 1 (link \"link2\")"), "{reason}");
+                assert!(reason.contains("make the joint fixed"), "{reason}");
+            }
+            other => panic!("expected an error, got {other:?}"),
+        }
+    }
+    // a rotor behind the leaf joint keeps M positive definite
+    let mut s = revolute(0.5, none);
+    s.drive.rotor_inertia = 1e-4;
+    assert!(ModelBuilder::new()
+        .joint(revolute(0.0, point(0.4)))
+        .joint(s)
+        .build()
+        .is_ok());
 }
