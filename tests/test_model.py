@@ -152,14 +152,9 @@ def _replace(old: str, new: str) -> str:
             "joint[0].a: expected a number, got bool",
         ),
         (
-            _replace("mass = 1.0", "mass = 0.0"),
-            armlab.ModelError,
-            "link[0].mass: expected a mass > 0 kg, got 0.0",
-        ),
-        (
             _replace("mass = 1.0", "mass = -2.0"),
             armlab.ModelError,
-            "link[0].mass: expected a mass > 0 kg",
+            "link[0].mass: expected a mass >= 0 kg, got -2.0",
         ),
         (
             _replace("inertia = [0.01, 0.1, 0.1, 0, 0, 0]", "inertia = [0.01, 0.1, 0.5, 0, 0, 0]"),
@@ -169,7 +164,7 @@ def _replace(old: str, new: str) -> str:
         (
             _replace("inertia = [0.01, 0.1, 0.1, 0, 0, 0]", "inertia = [0.1, 0.1, 0.1, 0.2, 0, 0]"),
             armlab.ModelError,
-            "expected positive definite",
+            "expected a positive semi-definite inertia",
         ),
         (
             _replace(

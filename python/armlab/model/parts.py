@@ -10,6 +10,7 @@ small SE(3) helpers (numpy; for descriptions, not hot paths).
 from __future__ import annotations
 
 import math
+import warnings
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any, NamedTuple
@@ -22,6 +23,7 @@ from armlab.model import design as _design
 
 __all__ = [
     "DRIVE_DEFAULTS",
+    "INERTIA_MODES",
     "JOINT_TYPES",
     "DHRow",
     "Frame",
@@ -29,12 +31,15 @@ __all__ = [
     "Link",
     "align_z",
     "check_inertial",
+    "inertia_fault",
+    "nearest_physical_inertia",
     "dh_row",
     "general_joint",
     "joint_motion",
     "payload_mass_properties",
     "pose_matrix",
     "rpy_of",
+    "settle_inertia",
     "xyz_rpy",
 ]
 
@@ -376,9 +381,14 @@ def dh_row(r: Any, joint_type: str | None, where: str) -> DHRow:
 
 
 def check_inertial(mass: float, com: np.ndarray, inertia: np.ndarray, where: str) -> None:
-    """Raises ModelError unless the body is physical (mass > 0, inertia SPD, triangle inequality)."""
-    if not math.isfinite(mass) or mass <= 0:
-        raise ModelError(f"{where}.mass: expected a mass > 0 kg, got {mass}")
+    """Raises ModelError unless the body is physical: finite, mass >= 0 kg (zero-mass bodies and
+    point masses are allowed; whether the mass matrix stays positive definite is the model's
+    check), inertia symmetric, positive semi-definite and meeting the triangle inequality of its
+    principal moments (tolerance 1e-9 of the largest)."""
+    if not math.isfinite(mass) or mass < 0:
+        raise ModelError(
+            f"{where}.mass: expected a mass >= 0 kg, got {mass}; give the link its mass in kg"
+        )
     if not np.isfinite(com).all():
         raise ModelError(f"{where}.com: expected finite numbers, got {com.tolist()}")
     if not np.isfinite(inertia).all():
@@ -386,17 +396,93 @@ def check_inertial(mass: float, com: np.ndarray, inertia: np.ndarray, where: str
     scale = max(float(np.abs(inertia).max()), 1e-300)
     if np.abs(inertia - inertia.T).max() > 1e-9 * scale:
         raise ModelError(f"{where}.inertia: expected a symmetric matrix, got {inertia.tolist()}")
-    p = np.sort(np.linalg.eigvalsh(inertia))
-    if p[0] <= 0:
+    reason = inertia_fault(inertia)
+    if reason:
         raise ModelError(
-            f"{where}.inertia: expected positive definite, but the principal moments are "
+            f"{where}.inertia: {reason}; correct it (a URDF also loads with inertia='repair' or 'accept')"
+        )
+
+
+#: What to do about a non-physical inertia (the end of each such message).
+INERTIA_HINT = (
+    "correct it in the file, or load with inertia='repair' (the nearest physical inertia, with a "
+    "warning) or inertia='accept' (as given)"
+)
+#: The ways of reading a non-physical inertia: an error, the nearest physical one, as given.
+INERTIA_MODES = ("strict", "repair", "accept")
+
+
+def inertia_fault(inertia: np.ndarray) -> str:
+    """Why the symmetric (3, 3) ``inertia`` (kg m^2) is not a rigid body's, or ``""``: a principal
+    moment below zero, or ``I1 + I2 < I3`` (each beyond 1e-9 of the largest moment)."""
+    p = np.sort(np.linalg.eigvalsh(0.5 * (inertia + inertia.T)))
+    tol = 1e-9 * max(float(np.abs(p).max()), 1e-300)
+    if p[0] < -tol:
+        return (
+            f"expected a positive semi-definite inertia, but its principal moments are "
             f"{p.tolist()} kg m^2"
         )
-    if p[0] + p[1] < p[2] * (1 - 1e-9):
-        raise ModelError(
-            f"{where}.inertia: principal moments {p.tolist()} kg m^2 break the triangle inequality "
-            "I1 + I2 >= I3 (no rigid body has them)"
+    if p[0] + p[1] < p[2] - tol:
+        return (
+            f"principal moments {p.tolist()} kg m^2 break the triangle inequality I1 + I2 >= I3 "
+            "(no rigid body has them)"
         )
+    return ""
+
+
+# Normals of the triangle inequalities p_j + p_k - p_i >= 0 on the principal moments p (3,); they
+# imply p >= 0 (adding two of them gives 2 p_k >= 0).
+_TRIANGLE = np.ones((3, 3)) - 2 * np.eye(3)
+
+
+def nearest_physical_inertia(inertia: np.ndarray) -> np.ndarray:
+    """The physical inertia nearest to the symmetric (3, 3) ``inertia`` in the Frobenius norm.
+
+    The physical inertias are the symmetric matrices whose principal moments ``p`` meet the three
+    triangle inequalities ``p_j + p_k >= p_i`` (which imply ``p >= 0``): a convex set that depends on
+    the eigenvalues alone and is symmetric in them. For such a set the nearest point keeps the
+    principal axes and moves only the moments (von Neumann's trace inequality: ``|A - B|_F >=
+    |eig(A) - eig(B)|`` for sorted eigenvalues, with equality for common axes), so the answer is
+    ``R diag(p*) R^T`` with ``p*`` the Euclidean projection of ``p`` onto the polyhedral cone
+    ``{p : p_j + p_k >= p_i}``. That projection is found exactly by trying every set of active
+    inequalities (8 sets: the projection onto each face's subspace, kept if it is feasible) and
+    taking the nearest feasible one. A physical inertia comes back unchanged (to rounding)."""
+    s = 0.5 * (np.asarray(inertia, dtype=float) + np.asarray(inertia, dtype=float).T)
+    p, r = np.linalg.eigh(s)
+    best, dist = np.zeros(3), float(p @ p)  # all three active: the origin
+    for mask in range(7):
+        a = _TRIANGLE[[k for k in range(3) if mask >> k & 1]]
+        x = p - a.T @ np.linalg.solve(a @ a.T, a @ p) if len(a) else p
+        if (_TRIANGLE @ x >= -1e-15 * max(1.0, float(np.abs(p).max()))).all():
+            d = float((x - p) @ (x - p))
+            if d < dist:
+                best, dist = x, d
+    return (r * best) @ r.T
+
+
+def settle_inertia(inertia: np.ndarray, mode: str, where: str) -> np.ndarray:
+    """``inertia`` (3, 3) kg m^2 as read under ``mode`` (:data:`INERTIA_MODES`): a physical one as
+    it is; a non-physical one an error naming ``where`` ("strict"), the nearest physical one with a
+    warning saying how far it moved ("repair", :func:`nearest_physical_inertia`), or as given
+    ("accept")."""
+    if mode not in INERTIA_MODES:
+        raise ModelError(f"inertia: expected one of {INERTIA_MODES}, got {mode!r}")
+    reason = inertia_fault(inertia)
+    if not reason or mode == "accept":
+        return inertia
+    if mode == "strict":
+        raise ModelError(f"{where}: {reason}; {INERTIA_HINT}")
+    fixed = nearest_physical_inertia(inertia)
+    moved = float(np.linalg.norm(fixed - inertia))
+    size = max(float(np.linalg.norm(inertia)), 1e-300)
+    warnings.warn(
+        f"{where}: {reason}; replaced by the nearest physical inertia (principal moments "
+        f"{np.linalg.eigvalsh(fixed).tolist()} kg m^2), which moved it by {moved:.3g} kg m^2 in the "
+        f"Frobenius norm ({moved / size:.3g} of its size); correct the file to silence this",
+        UserWarning,
+        stacklevel=4,
+    )
+    return fixed
 
 
 def payload_mass_properties(mass: float, com: Any, inertia: Any) -> _design.MassProperties:
@@ -418,3 +504,39 @@ def payload_mass_properties(mass: float, com: Any, inertia: Any) -> _design.Mass
             f"payload inertia: principal moments {p.tolist()} kg m^2 are not those of a rigid body"
         )
     return _design.MassProperties(m, c, inertia_p)
+
+
+def combine_parts(parts: Sequence[_design.MassProperties]) -> _design.MassProperties:
+    """The mass properties of rigidly joined parts in one frame (:func:`armlab.model.design.combine`),
+    zero-mass parts included: parts of zero total mass give mass 0, the CoM at the origin and the
+    sum of their inertias (a massless part has no parallel-axis term)."""
+    if len(parts) == 1:
+        return parts[0]
+    if sum(p.mass for p in parts) > 0:
+        return _design.combine(parts)
+    inertia = sum((np.asarray(p.inertia, dtype=float) for p in parts), np.zeros((3, 3)))
+    return _design.MassProperties(0.0, np.zeros(3), inertia)
+
+
+def check_moving_masses(
+    links: Sequence[Link], parents: Sequence[int], coordinate: Sequence[int], names: Sequence[str]
+) -> None:
+    """Raises ModelError naming the first joint whose motion moves no mass and no inertia: every
+    body of its subtree has zero mass and zero inertia, so the mass matrix would be singular there.
+    ``coordinate[i]``: the coordinate joint ``i`` follows (a mimic joint shares its source's), so a
+    coordinate is refused only when none of its joints moves anything. (The core's build checks the
+    inertia about each axis as well; this check names the joint.)"""
+    empty = [link.mass == 0 and not np.any(link.inertia) for link in links]
+    for i in range(len(links) - 1, -1, -1):  # children after parents: fold them upwards
+        if parents[i] >= 0 and not empty[i]:
+            empty[parents[i]] = False
+    for c in dict.fromkeys(coordinate):
+        joints = [i for i, k in enumerate(coordinate) if k == c]
+        if all(empty[i] for i in joints):
+            i = joints[-1]
+            raise ModelError(
+                f"joint {names[i]!r}: the link it moves ({links[i].name!r}) and everything it "
+                "carries have no mass and no inertia, so the mass matrix is singular; give that link "
+                "an <inertial> (a mass, or an inertia about the joint's axis), or make the joint "
+                "fixed"
+            )

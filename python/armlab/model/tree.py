@@ -45,6 +45,7 @@ from armlab.model.parts import (
     Joint,
     Link,
     as_general,
+    combine_parts,
     joint_motion,
     unsupported_joint,
 )
@@ -392,14 +393,16 @@ def _add_body(m: Merged, k: int, x: np.ndarray, e: Element) -> None:
 
 
 def merged_links(m: Merged) -> list[Link]:
-    """One :class:`Link` per body of ``m``, its parts combined (parallel-axis theorem); every body
-    must have a mass."""
+    """One :class:`Link` per body of ``m``, its parts combined (parallel-axis theorem); a body
+    without parts is massless (mass 0, zero inertia)."""
     out = []
     for k, name in enumerate(m.link_names):
         parts = [p for p, _ in m.parts[k]]
-        if not parts:
-            raise ModelError(f"link {name!r} has no mass (a moving link needs a mass > 0 kg)")
-        props = _design.combine(parts) if len(parts) > 1 else parts[0]
+        props = (
+            combine_parts(parts)
+            if parts
+            else _design.MassProperties(0.0, np.zeros(3), np.zeros((3, 3)))
+        )
         out.append(
             Link(
                 name,
