@@ -654,10 +654,15 @@ def test_hand_written_urdf_dynamics_survive_import_and_export():
     rng = np.random.default_rng(12)
     for q in random_states(robot, 10, seed=12):
         qd, qdd = rng.uniform(-1, 1, robot.n), rng.uniform(-1, 1, robot.n)
-        for other in (exported_pin, exported_mj):
+        # the file's <dynamics damping> is the drives' viscous friction: the MJCF export keeps it
+        # (MuJoCo applies it), Pinocchio applies none
+        fr = np.array([j.friction(v) for j, v in zip(robot.joints, qd)])
+        for other, f in ((exported_pin, 0.0), (exported_mj, fr)):
             assert_rel(other.mass_matrix(q), original.mass_matrix(q), 1e-11, "M", floor=1.0)
-            assert_rel(other.rnea(q, qd, qdd), original.rnea(q, qd, qdd), 1e-11, "rnea", floor=1.0)
-            assert_rel(other.aba(q, qd, qdd), original.aba(q, qd, qdd), 1e-10, "aba", floor=1.0)
+            want = original.rnea(q, qd, qdd) + f
+            assert_rel(other.rnea(q, qd, qdd), want, 1e-11, "rnea", floor=1.0)
+            want = original.aba(q, qd, qdd)
+            assert_rel(other.aba(q, qd, qdd + f), want, 1e-10, "aba", floor=1.0)
 
 
 def test_hand_written_urdf_shapes_and_base_shapes():
@@ -870,9 +875,14 @@ ERRORS = [
         "<string>: joint[@name='j1']/origin/@xyz: expected finite numbers, got '0 nan 0'",
     ),
     (
-        _urdf(TWO + _joint("j1", "a", "b", inner="")),
-        armlab.ParseError,
-        "<string>: joint[@name='j1']: a revolute joint needs a <limit> (lower, upper, effort, velocity)",
+        _urdf(
+            TWO
+            + _joint(
+                "j1", "a", "b", inner='<limit lower="0.5" upper="0.5" effort="1" velocity="1"/>'
+            )
+        ),
+        armlab.ModelError,
+        "<string>: joint[@name='j1']/limit: expected lower < upper, got lower = 0.5, upper = 0.5; correct the bounds, or make the joint fixed if it does not move",
     ),
     (
         _urdf(TWO + _joint("j1", "a", "b", inner='<limit lower="-1" upper="1" velocity="1"/>')),
@@ -943,9 +953,17 @@ ERRORS = [
         "<string>: joint[@name='j1']/limit: expected lower < upper, got lower = 1.0, upper = -1.0",
     ),
     (
-        _urdf(TWO + _joint("j1", "a", "b", inner='<limit effort="1" velocity="1"/>')),
+        _urdf(
+            TWO
+            + _joint(
+                "j1",
+                "a",
+                "b",
+                inner='<limit lower="-1" upper="1" effort="1" velocity="1"/><dynamics damping="-1"/>',
+            )
+        ),
         armlab.ModelError,
-        "<string>: joint[@name='j1']/limit: expected lower < upper, got lower = 0.0, upper = 0.0",
+        "<string>: joint[@name='j1']/dynamics/@damping: expected a value >= 0, got -1.0; friction opposes motion",
     ),
     (
         _urdf(
@@ -1003,12 +1021,12 @@ ERRORS = [
             + _joint("j1", "a", "b")
         ),
         armlab.ModelError,
-        "<string>: link[@name='b'].inertia: expected positive definite, but the principal moments are [0.0, 0.0, 0.0] kg m^2",
+        '<string>: joint 0 (link "b"): the body it moves and every body it carries have no mass and no inertia about its axis',
     ),
     (
         _urdf(TWO + _link("c", "") + _joint("j1", "a", "b") + _joint("j2", "b", "c")),
         armlab.ModelError,
-        "<string>: link[@name='c']: the link moved by joint 'j2' has no mass (no <inertial>, or mass 0, on it or its fixed children); armlab needs a mass > 0 on every moving link, or no <inertial> anywhere for a kinematic model",
+        "<string>: joint 'j2': the link it moves ('c') and everything it carries have no mass and no inertia, so the mass matrix is singular; give that link an <inertial> (a mass, or an inertia about the joint's axis), or make the joint fixed",
     ),
     (
         _urdf(

@@ -76,13 +76,36 @@ ignored with a warning. The tool is the tip link of a chain; in a branching tree
 the longest chain that some joint moves (ties: the first in the file), or the link named by
 ``armlab.load(path, tip="link")``; ``root="link"`` loads only the tree under that link.
 
+Files as shipped: ``<dynamics damping= friction=>`` become the joint's drive (``viscous``, N m s/rad
+or N s/m, and ``coulomb``, N m or N: armlab's dynamics apply them, ``tau = M qdd + C qd + g +
+friction``, while Pinocchio reads them into ``model.damping`` and ``model.friction`` and applies
+neither). A revolute or prismatic joint without ``<limit>``, or with ``lower = upper = 0`` (what
+urdfdom reads when the bounds are missing), has no position limit, with a ``UserWarning`` naming the
+file and the joint (Pinocchio keeps such limits as ``[0, 0]`` and refuses a missing ``<limit>``).
+
+Masses: zero-mass links and point masses (zero inertia) are accepted wherever the mass matrix stays
+positive definite. A joint whose motion moves neither mass nor inertia (a massless leaf link on a
+revolute joint, a point mass on its joint's axis) is a :class:`~armlab.ModelError` naming the joint
+and saying what to do (give the link an ``<inertial>``, or make the joint fixed); Pinocchio loads
+such a file and its mass matrix is singular. The inertia of every link that a moving body keeps is
+checked (positive semi-definite, principal moments meeting the triangle inequality ``I1 + I2 >=
+I3``); links fixed to the base (their inertia is dropped: the base does not move) and links outside
+``root=`` are not. ``load_urdf(..., inertia=)`` says what a non-physical inertia becomes:
+``"strict"`` (default) an error naming the file, the link and the reason; ``"repair"`` the nearest
+physical inertia in the Frobenius norm (same principal axes, moments projected onto the triangle
+inequalities: :func:`armlab.model.parts.nearest_physical_inertia`), with a warning saying how far it
+moved; ``"accept"`` the inertia as given (Pinocchio's reading).
+
 Rejected, with a :class:`~armlab.ParseError` naming the file and the element: malformed XML, a root
-that is not ``<robot>``, missing or non-numeric attributes, ``floating`` and ``planar`` joints (armlab models fixed-base
-arms; a :class:`~armlab.ModelError` naming the joint),
+that is not ``<robot>`` or has no name, missing or non-numeric attributes, ``floating`` and
+``planar`` joints (armlab models fixed-base arms; a :class:`~armlab.ModelError` naming the joint),
 several roots, cycles, a link with two parents, unknown links, a mimic of a missing joint or a mimic
-chain that loops, a revolute or prismatic joint without ``<limit>``. Non-physical values (a negative mass, an inertia that is not positive
-definite or breaks the triangle inequality, a moving link without mass in a robot with masses,
-``lower >= upper``, a zero axis) raise :class:`~armlab.ModelError`, also naming file and element.
+chain that loops. Non-physical values (a negative mass, friction or limit, a non-physical inertia as
+above, ``lower >= upper`` other than ``0 = 0``, a zero axis) raise :class:`~armlab.ModelError`, also
+naming file and element, and what to do.
+
+``tests/test_urdf_shipped.py`` loads every arm URDF of ``example-robot-data`` (27 files) as shipped
+and compares it with Pinocchio on the same file.
 """
 
 from armlab.io.urdf.export import to_urdf, write_urdf

@@ -15,12 +15,16 @@ from armlab.errors import ArmlabError, ModelError, ParseError, did_you_mean
 from armlab.io._xml import BIG, WORLD_GRAVITY, rotate_inertia
 from armlab.model import design as _design
 from armlab.model.parts import (
+    INERTIA_MODES,
     UNSUPPORTED_JOINTS,
     Joint,
     Link,
     check_inertial,
+    check_moving_masses,
+    combine_parts,
     general_joint,
     pose_matrix,
+    settle_inertia,
     unsupported_joint,
 )
 from armlab.model.robot import Robot
@@ -108,7 +112,7 @@ def _read_origin(src: _Src, parent: ET.Element, where: str) -> tuple[np.ndarray,
 class _ULink:
     name: str
     where: str
-    inertial: _design.MassProperties | None  # in the URDF link frame; None: no (or zero) mass
+    inertial: _design.MassProperties | None  # in the URDF link frame, unchecked; None: none
     visuals: list[tuple[str, dict[str, Any], np.ndarray, str]]  # kind, dims, pose, where
     empty: bool
 
@@ -128,9 +132,12 @@ class _UJoint:
     effort: float
     where: str
     mimic: tuple[str, float, float] | None = None  # (source joint, multiplier, offset)
+    drive: dict[str, float] = dataclasses.field(default_factory=dict)  # viscous, coulomb
 
 
-def _read_inertial(src: _Src, el: ET.Element, where: str) -> _design.MassProperties | None:
+def _read_inertial(src: _Src, el: ET.Element, where: str) -> _design.MassProperties:
+    """The ``<inertial>`` as given (mass >= 0 checked; the inertia is checked only where the link
+    is kept in a moving body, :func:`_moving_links`)."""
     w = f"{where}/inertial"
     m_el = el.find("mass")
     if m_el is None:
@@ -152,22 +159,6 @@ def _read_inertial(src: _Src, el: ET.Element, where: str) -> _design.MassPropert
             [vals["ixz"], vals["iyz"], vals["izz"]],
         ]
     )
-    p = np.linalg.eigvalsh(inertia)
-    scale = max(float(np.abs(p).max()), 1e-300)
-    if p[0] < -1e-12 * scale:
-        raise src.model(
-            f"{w}/inertia",
-            f"expected a positive semi-definite inertia, but its principal moments are {p.tolist()} "
-            "kg m^2",
-        )
-    if p[0] + p[1] < p[2] * (1 - 1e-9) - 1e-300:
-        raise src.model(
-            f"{w}/inertia",
-            f"principal moments {p.tolist()} kg m^2 break the triangle inequality I1 + I2 >= I3 "
-            "(no rigid body has them)",
-        )
-    if mass == 0:
-        return None
     r = _design.rpy_to_matrix(rpy)
     return _design.MassProperties(mass=mass, com=xyz, inertia=rotate_inertia(r, inertia))
 
@@ -240,30 +231,67 @@ def _read_joint(src: _Src, el: ET.Element, index: int) -> _UJoint:
     velocity = effort = math.inf
     l_el = el.find("limit")
     if jt in ("revolute", "prismatic") and l_el is None:
-        raise src.parse(where, f"a {jt} joint needs a <limit> (lower, upper, effort, velocity)")
+        _warn(src, where, f"a {jt} joint without <limit> is read as having no limits")
     if jt != "fixed" and l_el is not None:
-        lw = f"{where}/limit"
-        effort = _big(_number(src, l_el, "effort", lw, allow_inf=True))
-        velocity = _big(_number(src, l_el, "velocity", lw, allow_inf=True))
-        for key, v in (("effort", effort), ("velocity", velocity)):
-            if v < 0:
-                raise src.model(f"{lw}/@{key}", f"expected a value >= 0, got {v}")
-        effort = math.inf if effort == 0 else effort
-        velocity = math.inf if velocity == 0 else velocity
-        if jt != "continuous":
-            lo = _big(_number(src, l_el, "lower", lw, 0.0, allow_inf=True))
-            hi = _big(_number(src, l_el, "upper", lw, 0.0, allow_inf=True))
-            if not lo < hi:
-                raise src.model(lw, f"expected lower < upper, got lower = {lo}, upper = {hi}")
-            limits = np.array([lo, hi])
+        effort, velocity, limits = _read_limit(src, l_el, jt, f"{where}/limit")
     if jt != "fixed":
         norm = float(np.linalg.norm(axis))
         if norm < 1e-12:
             raise src.model(f"{where}/axis/@xyz", f"expected a non-zero axis, got {axis.tolist()}")
     origin = pose_matrix(xyz, rpy)
+    drive = _read_dynamics(src, el, where) if jt != "fixed" else {}
     return _UJoint(
-        name, jt, parent, child, origin, xyz, rpy, axis, limits, velocity, effort, where, mimic
-    )
+        name, jt, parent, child, origin, xyz, rpy, axis, limits, velocity, effort, where, mimic,
+        drive,
+    )  # fmt: skip
+
+
+def _read_limit(src: _Src, l_el: ET.Element, jt: str, lw: str) -> tuple[float, float, np.ndarray]:
+    """``(effort, velocity, limits (2,))`` of a ``<limit>``; 0 effort or velocity and ``lower =
+    upper = 0`` (what urdfdom reads for missing bounds) mean none, the latter with a warning."""
+    effort = _big(_number(src, l_el, "effort", lw, allow_inf=True))
+    velocity = _big(_number(src, l_el, "velocity", lw, allow_inf=True))
+    for key, v in (("effort", effort), ("velocity", velocity)):
+        if v < 0:
+            raise src.model(f"{lw}/@{key}", f"expected a value >= 0, got {v}")
+    limits = np.array([-math.inf, math.inf])
+    if jt != "continuous":
+        lo = _big(_number(src, l_el, "lower", lw, 0.0, allow_inf=True))
+        hi = _big(_number(src, l_el, "upper", lw, 0.0, allow_inf=True))
+        if lo == hi == 0:
+            _warn(src, lw, "lower = upper = 0 (or no bounds) is read as no position limit")
+        elif not lo < hi:
+            raise src.model(
+                lw,
+                f"expected lower < upper, got lower = {lo}, upper = {hi}; correct the bounds, or "
+                "make the joint fixed if it does not move",
+            )
+        else:
+            limits = np.array([lo, hi])
+    return (math.inf if effort == 0 else effort), (math.inf if velocity == 0 else velocity), limits
+
+
+def _read_dynamics(src: _Src, el: ET.Element, where: str) -> dict[str, float]:
+    """``<dynamics damping= friction=>`` as the drive's ``viscous`` (N m s/rad or N s/m) and
+    ``coulomb`` (N m or N) friction; each >= 0."""
+    d_el = el.find("dynamics")
+    if d_el is None:
+        return {}
+    out = {}
+    for key, drive in (("damping", "viscous"), ("friction", "coulomb")):
+        v = _number(src, d_el, key, f"{where}/dynamics", 0.0)
+        if v < 0:
+            raise src.model(
+                f"{where}/dynamics/@{key}",
+                f"expected a value >= 0, got {v}; friction opposes motion",
+            )
+        if v > 0:
+            out[drive] = v
+    return out
+
+
+def _warn(src: _Src, where: str, msg: str) -> None:
+    warnings.warn(f"{src.name}: {where}: {msg}", UserWarning, stacklevel=5)
 
 
 def _read_mimic(src: _Src, el: ET.Element, jt: str, where: str) -> tuple[str, float, float] | None:
@@ -274,9 +302,7 @@ def _read_mimic(src: _Src, el: ET.Element, jt: str, where: str) -> tuple[str, fl
         return None
     w = f"{where}/mimic"
     if jt == "fixed":
-        warnings.warn(
-            f"{src.name}: {w}: a fixed joint does not move; its <mimic> is ignored", stacklevel=4
-        )
+        _warn(src, w, "a fixed joint does not move; its <mimic> is ignored")
         return None
     return (
         _attr(src, m_el, "joint", w),
@@ -388,12 +414,19 @@ def _parse_xml(source: str | Path) -> tuple[_Src, ET.Element, Path | None]:
     return src, root, path
 
 
-def load_urdf(source: str | Path, *, tip: str | None = None, root: str | None = None) -> Robot:
+def load_urdf(
+    source: str | Path, *, tip: str | None = None, root: str | None = None, inertia: str = "strict"
+) -> Robot:
     """A :class:`~armlab.Robot` (convention "general") from a URDF file path or URDF text (a string
     starting with ``<``): the whole tree, fixed joints merged with their frames kept. ``tip``: the
     link whose frame is the tool (default: the tip of a chain, else the last link of the longest
     chain from the root); ``root``: a link whose subtree is the robot (default: the file's root).
+    ``inertia``: what a non-physical inertia of a kept link becomes: ``"strict"`` an error naming
+    file, link and reason, ``"repair"`` the nearest physical inertia with a warning saying how far
+    it moved (:func:`armlab.model.parts.nearest_physical_inertia`), ``"accept"`` taken as given.
     See :mod:`armlab.io.urdf` for what is read and what is rejected."""
+    if inertia not in INERTIA_MODES:
+        raise ModelError(f"inertia: expected one of {INERTIA_MODES}, got {inertia!r}")
     src, root_el, path = _parse_xml(source)
     name = _attr(src, root_el, "name", "robot")
     links, joints = _read_elements(src, root_el)
@@ -426,9 +459,12 @@ def load_urdf(source: str | Path, *, tip: str | None = None, root: str | None = 
                 f"{j.where}/mimic",
                 f"no moving joint named {j.mimic[0]!r} for joint {j.name!r} to mimic",
             )
+    links = _moving_links(src, m, inertia)
+    if links is not None:
+        _check_masses(src, m, links, mimic)
     try:
         return Robot(
-            name=name, convention="general", joints=m.joints, links=_moving_links(src, m),
+            name=name, convention="general", joints=m.joints, links=links,
             tool=tool, base=base, gravity_vector=gravity, base_shapes=m.base_shapes,
             description=f"Imported from URDF ({src.name}).", path=path, parents=m.parents,
             frames=frames, mimic=mimic, base_name=top, tool_name=tool_name, tool_link=tool_link,
@@ -506,30 +542,32 @@ def _moving_joint(j: _UJoint) -> Joint:
     """armlab's joint for the URDF joint ``j``, placed at its origin in the parent link frame."""
     return general_joint(
         j.name, "prismatic" if j.type == "prismatic" else "revolute", j.limits, j.xyz, j.rpy,
-        j.axis, velocity_limit=j.velocity, effort_limit=j.effort,
+        j.axis, velocity_limit=j.velocity, effort_limit=j.effort, **j.drive,
     )  # fmt: skip
 
 
-def _moving_links(src: _Src, m: Merged) -> list[Link] | None:
-    """One link per moving body with its merged mass properties, checked; None when no link of
-    the file has an inertial (a kinematic model)."""
+def _moving_links(src: _Src, m: Merged, mode: str) -> list[Link] | None:
+    """One link per moving body with its merged mass properties, each part's inertia checked under
+    ``mode`` (``load_urdf(inertia=)``) and named by its link; a body without parts is massless.
+    None when no link of the file has an inertial (a kinematic model). Links fixed to the base
+    (their inertia dropped) and links outside ``root=`` are never checked."""
     if not any(m.parts):
         return None
     out = []
     for k, name in enumerate(m.link_names):
+        parts = []
+        for props, link in m.parts[k]:
+            w = f"{src.name}: link[@name={link!r}]/inertial/inertia"
+            fixed = settle_inertia(np.asarray(props.inertia), mode, w)
+            parts.append(_design.MassProperties(props.mass, props.com, fixed))
+        if not parts:
+            parts = [_design.MassProperties(0.0, np.zeros(3), np.zeros((3, 3)))]
+        props = combine_parts(parts)
         w = f"link[@name={name!r}]"
-        if not m.parts[k]:
-            raise src.model(
-                w,
-                f"the link moved by joint {m.joints[k].name!r} has no mass (no "
-                "<inertial>, or mass 0, on it or its fixed children); armlab needs a mass > 0 "
-                "on every moving link, or no <inertial> anywhere for a kinematic model",
-            )
-        parts = [p for p, _ in m.parts[k]]
-        props = _design.combine(parts) if len(parts) > 1 else parts[0]
         where = w if len(parts) == 1 else f"{w} (merged with {[s for _, s in m.parts[k][1:]]})"
         try:
-            check_inertial(props.mass, np.asarray(props.com), np.asarray(props.inertia), where)
+            if mode != "accept":
+                check_inertial(props.mass, np.asarray(props.com), np.asarray(props.inertia), where)
         except ModelError as e:
             raise ModelError(f"{src.name}: {e}") from None
         out.append(
@@ -543,3 +581,20 @@ def _moving_links(src: _Src, m: Merged) -> list[Link] | None:
             )  # fmt: skip
         )
     return out
+
+
+def _check_masses(
+    src: _Src, m: Merged, links: list[Link], mimic: dict[str, tuple[str, float, float]]
+) -> None:
+    """A joint whose motion moves neither mass nor inertia is an error naming it (the mass matrix
+    would be singular): :func:`armlab.model.parts.check_moving_masses`."""
+    names = [j.name for j in m.joints]
+    coordinate = []
+    for n in names:
+        for _ in names:  # a loop of couplings is Robot's error to report
+            n = mimic[n][0] if n in mimic else n
+        coordinate.append(names.index(n) if n in names else 0)
+    try:
+        check_moving_masses(links, m.parents, coordinate, names)
+    except ModelError as e:
+        raise ModelError(f"{src.name}: {e}") from None
