@@ -242,6 +242,9 @@ class Link:
     inertia: np.ndarray
     shapes: tuple[_design.Shape, ...] = ()
     explicit: bool = True
+    #: True when the inertia was taken as given, unchecked (``load_urdf(..., inertia="accept")``):
+    #: the compiled model must then be built with the core's ``accept_inertia``.
+    accepted: bool = False
 
 
 @dataclass(frozen=True, eq=False)

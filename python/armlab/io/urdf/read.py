@@ -570,16 +570,9 @@ def _moving_links(src: _Src, m: Merged, mode: str) -> list[Link] | None:
                 check_inertial(props.mass, np.asarray(props.com), np.asarray(props.inertia), where)
         except ModelError as e:
             raise ModelError(f"{src.name}: {e}") from None
-        out.append(
-            Link(
-                name,
-                props.mass,
-                np.array(props.com),
-                np.array(props.inertia),
-                tuple(m.shapes[k]),
-                explicit=True,
-            )  # fmt: skip
-        )
+        com, inertia = np.array(props.com), np.array(props.inertia)
+        shapes, accepted = tuple(m.shapes[k]), mode == "accept"
+        out.append(Link(name, props.mass, com, inertia, shapes, explicit=True, accepted=accepted))
     return out
 
 
