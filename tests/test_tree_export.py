@@ -376,6 +376,9 @@ def test_panda_with_mimic_fingers_exports_and_reloads():
     pin = PinTree(robot, to_urdf(robot), mimic=True)
     for q, qd, qdd in states(robot, 5, seed=6):
         assert_rel(pin.frames(q), robot.fk_all(q), "every frame")
-        assert_rel(robot.rnea(q, qd, qdd), pin.rnea(q, qd, qdd), "RNEA")
+        # the file's <dynamics damping friction> are the drives' friction, which Pinocchio does not apply
+        G = robot.coupling[0]
+        fr = G.T @ np.array([j.friction(v) for j, v in zip(robot.joints, G @ qd)])
+        assert_rel(robot.rnea(q, qd, qdd) - fr, pin.rnea(q, qd, qdd), "RNEA")
     model = mujoco.MjModel.from_xml_string(to_mjcf(robot))
     assert model.nv == robot.nb and model.neq == len(robot.mimic)
