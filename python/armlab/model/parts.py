@@ -10,9 +10,11 @@ small SE(3) helpers (numpy; for descriptions, not hot paths).
 from __future__ import annotations
 
 import math
+import sys
 import warnings
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -40,6 +42,7 @@ __all__ = [
     "pose_matrix",
     "rpy_of",
     "settle_inertia",
+    "warn",
     "xyz_rpy",
 ]
 
@@ -478,14 +481,23 @@ def settle_inertia(inertia: np.ndarray, mode: str, where: str) -> np.ndarray:
     fixed = nearest_physical_inertia(inertia)
     moved = float(np.linalg.norm(fixed - inertia))
     size = max(float(np.linalg.norm(inertia)), 1e-300)
-    warnings.warn(
+    warn(
         f"{where}: {reason}; replaced by the nearest physical inertia (principal moments "
         f"{np.linalg.eigvalsh(fixed).tolist()} kg m^2), which moved it by {moved:.3g} kg m^2 in the "
-        f"Frobenius norm ({moved / size:.3g} of its size); correct the file to silence this",
-        UserWarning,
-        stacklevel=4,
+        f"Frobenius norm ({moved / size:.3g} of its size); correct the file to silence this"
     )
     return fixed
+
+
+_PACKAGE = str(Path(__file__).resolve().parents[1])
+
+
+def warn(msg: str) -> None:
+    """A ``UserWarning`` attributed to the first caller outside armlab (the user's ``load`` call)."""
+    level, f = 1, sys._getframe(0)
+    while f is not None and f.f_code.co_filename.startswith(_PACKAGE):
+        level, f = level + 1, f.f_back
+    warnings.warn(msg, UserWarning, stacklevel=level)
 
 
 def payload_mass_properties(mass: float, com: Any, inertia: Any) -> _design.MassProperties:

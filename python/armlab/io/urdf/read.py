@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import warnings
 import xml.etree.ElementTree as ET
 from pathlib import Path
 from typing import Any
@@ -26,6 +25,7 @@ from armlab.model.parts import (
     pose_matrix,
     settle_inertia,
     unsupported_joint,
+    warn,
 )
 from armlab.model.robot import Robot
 from armlab.model.tree import Element, Merged, merge_fixed
@@ -291,7 +291,7 @@ def _read_dynamics(src: _Src, el: ET.Element, where: str) -> dict[str, float]:
 
 
 def _warn(src: _Src, where: str, msg: str) -> None:
-    warnings.warn(f"{src.name}: {where}: {msg}", UserWarning, stacklevel=5)
+    warn(f"{src.name}: {where}: {msg}")
 
 
 def _read_mimic(src: _Src, el: ET.Element, jt: str, where: str) -> tuple[str, float, float] | None:
