@@ -164,7 +164,9 @@ def test_help_lists_every_command_group_in_order():
     out = run("--help").output
     commands = out[out.index("Commands") :]
     listed = [ln.split()[1] for ln in commands.splitlines() if ln.startswith("│ ") and ln[2] != " "]
-    names = "info models fk ik export simulate scenario demo tune sweep montecarlo view derive report"
+    names = (
+        "info models fk ik export simulate scenario demo tune sweep montecarlo view derive report"
+    )
     assert listed == names.split()
 
 
