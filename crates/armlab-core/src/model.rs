@@ -563,7 +563,9 @@ impl ModelBuilder {
 
     /// With `true`, takes every body's inertia as given: only finite values, mass >= 0 and symmetry
     /// are checked, not positive semi-definiteness nor the triangle inequality (published data
-    /// that is not physical). The mass matrix check of [`ModelBuilder::build`] still applies.
+    /// that is not physical), nor whether the mass matrix is positive definite (published data
+    /// with a point mass on its last joint's axis: M is then singular, and forward dynamics of it
+    /// are not defined).
     pub fn accept_inertia(mut self, accept: bool) -> Self {
         self.accept_inertia = accept;
         self
@@ -631,7 +633,9 @@ impl ModelBuilder {
         let armatures = joints.iter().map(|j| j.drive.armature()).collect();
         let ideal_drives = joints.iter().all(|j| j.drive.is_ideal());
         let tool_in_joint = joints[tool_joint].link_offset.mul(&tool_in_link);
-        check_mass_matrix(&joints, &inertias, &couplings, &frames)?;
+        if !self.accept_inertia {
+            check_mass_matrix(&joints, &inertias, &couplings, &frames)?;
+        }
         Ok(Model {
             joints,
             inertias,

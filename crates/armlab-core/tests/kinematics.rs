@@ -324,6 +324,13 @@ fn builder_accepts_massless_bodies_while_the_mass_matrix_is_positive_definite() 
             other => panic!("expected an error, got {other:?}"),
         }
     }
+    // taken as given on request (M is then singular)
+    let given = ModelBuilder::new()
+        .joint(revolute(0.0, point(0.4)))
+        .joint(revolute(0.5, none))
+        .accept_inertia(true)
+        .build();
+    assert!(given.is_ok());
     // a rotor behind the leaf joint keeps M positive definite
     let mut s = revolute(0.5, none);
     s.drive.rotor_inertia = 1e-4;
