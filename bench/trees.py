@@ -13,6 +13,7 @@ threads. A robot whose description is not installed is left out with a note.
 
 from __future__ import annotations
 
+import dataclasses
 import re
 from functools import partial
 from pathlib import Path
@@ -60,18 +61,25 @@ def _order(robot, model) -> np.ndarray:
     return np.array([robot.joint_names.index(n) for n in names])
 
 
+def _rigid(robot):
+    """The robot without its joints' friction (read from the file's <dynamics>): Pinocchio's RNEA
+    and ABA are the rigid-body ones."""
+    bare = [dataclasses.replace(j, viscous=0.0, coulomb=0.0, stribeck=0.0) for j in robot.joints]
+    return robot._replaced(joints=bare)
+
+
 def _load(spec, robots: Path):
     """armlab's and Pinocchio's models of one description; without ``mimic`` both read the file
     with its ``<mimic>`` elements taken out (the coupled joint then a coordinate of its own)."""
     name, folder, rel, frame, mimic = spec
     path = robots / folder / rel
     if mimic:
-        robot = armlab.load(path)
+        robot = _rigid(armlab.load(path))
         return name, robot, _pin_model(path.read_text(), True), frame
     text = re.sub(r"<mimic\b[^>]*/>", "", path.read_text())
     from armlab.io.urdf import load_urdf
 
-    return name, load_urdf(text), _pin_model(text, False), frame
+    return name, _rigid(load_urdf(text)), _pin_model(text, False), frame
 
 
 def tree_cases(quick: bool, case, agree, threads: int) -> list:

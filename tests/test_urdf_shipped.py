@@ -345,11 +345,8 @@ def test_non_physical_inertia_strict_repair_accept():
     np.testing.assert_allclose(p, np.array([11, 11, 22]) / 3000, atol=1e-15)  # I1 + I2 = I3
     with pytest.raises(armlab.ModelError, match="inertia: expected one of"):
         armlab.io.urdf.load_urdf(bad, inertia="fix")
-    # "accept" takes it as given; the compiled model needs the binding's accept_inertia keyword
-    try:
-        accepted = armlab.io.urdf.load_urdf(bad, inertia="accept")
-    except armlab.ModelError as e:
-        pytest.xfail(f"the binding does not pass inertia='accept' to the core yet: {e}")
+    # "accept" takes it as given (the compiled model built with accept_inertia)
+    accepted = armlab.io.urdf.load_urdf(bad, inertia="accept")
     np.testing.assert_array_equal(accepted.links[1].inertia, np.diag([0.001, 0.001, 0.01]))
     model = pin.buildModelFromXML(bad)
     q = np.array([0.3, -0.7])

@@ -60,6 +60,7 @@ class Model:
         frames: list[tuple[str, int, _F64]] | None = None,
         mimic: list[tuple[int, int, float, float]] | None = None,
         tool_joint: int | None = None,
+        accept_inertia: bool = False,
     ) -> Model: ...
     @property
     def n(self) -> int: ...

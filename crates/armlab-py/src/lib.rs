@@ -139,8 +139,9 @@ impl PyModel {
     /// frame; frame_names (base name, nb link frame names, tool name); frames, extra named frames
     /// (name, joint index or -1 for the base, (4, 4) pose in that link frame); mimic, couplings
     /// (joint, source, multiplier, offset): q_joint = multiplier q_source + offset; tool_joint, the
-    /// joint whose link frame tool is given in (default the last).
-    #[pyo3(signature = (joint_types, pre, post, offsets, limits, velocity_limits, effort_limits, masses, coms, inertias, tool, gravity, *, viscous=None, coulomb=None, coulomb_velocity=None, stribeck=None, stribeck_velocity=None, rotor_inertia=None, gear_ratio=None, parents=None, frame_names=None, frames=None, mimic=None, tool_joint=None))]
+    /// joint whose link frame tool is given in (default the last); accept_inertia, take the links'
+    /// inertias as given (no physical-inertia or positive-definite mass matrix check).
+    #[pyo3(signature = (joint_types, pre, post, offsets, limits, velocity_limits, effort_limits, masses, coms, inertias, tool, gravity, *, viscous=None, coulomb=None, coulomb_velocity=None, stribeck=None, stribeck_velocity=None, rotor_inertia=None, gear_ratio=None, parents=None, frame_names=None, frames=None, mimic=None, tool_joint=None, accept_inertia=false))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         joint_types: Vec<String>,
@@ -167,6 +168,7 @@ impl PyModel {
         frames: Option<Vec<(String, i64, PyReadonlyArray2<f64>)>>,
         mimic: Option<Vec<(i64, i64, f64, f64)>>,
         tool_joint: Option<i64>,
+        accept_inertia: bool,
     ) -> PyResult<Self> {
         let n = joint_types.len();
         let d0 = Drive::default();
@@ -310,6 +312,7 @@ impl PyModel {
                 Some(p) => b.joint_on(spec, index(&format!("parents[{i}]"), p[i], true)?),
             };
         }
+        b = b.accept_inertia(accept_inertia);
         let model = guard(|| b.build())?;
         Ok(PyModel { model })
     }

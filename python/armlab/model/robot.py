@@ -246,6 +246,7 @@ class Robot:
                 [float(g) for g in self.gravity_vector],
                 **{k: [float(getattr(j, k)) for j in js] for k in DRIVE_DEFAULTS},
                 **tree,
+                accept_inertia=any(getattr(link, "accepted", False) for link in self.links),
             )
         except ModelError as e:
             where = f"{self.path}: " if self.path else ""
