@@ -19,7 +19,7 @@ import pytest
 import sympy as sp
 
 import armlab
-from armlab.errors import ArgumentError, ArmlabError, ModelError
+from armlab.errors import ArgumentError, ModelError
 from armlab.model.parts import Frame, Link, general_joint
 from armlab.symbolic import SymbolicChain
 from armlab.symbolic.dynamics import SymbolicDynamics
@@ -128,35 +128,6 @@ def _states(robot, count=6, seed=3):
     return robot.random_q(count, seed=seed), rng.uniform(-2, 2, (count, robot.n))
 
 
-def core_tree_dynamics_missing() -> str:
-    """Why the core's dynamics cannot be compared on trees, or "" when they can: two bodies that
-    hang from the base are decoupled (M_01 = 0), which the chain algorithms would not give."""
-    joints = [
-        general_joint("a", "revolute", (-3, 3), (0, 0, 0), (0, 0, 0), (0, 0, 1)),
-        general_joint("b", "revolute", (-3, 3), (0.2, 0, 0), (0, 0, 0), (0, 1, 0)),
-    ]
-    links = [_link(f"l{i}", 1.0, [0.1, 0.05, 0.02], [0.01, 0.02, 0.02]) for i in range(2)]
-    try:
-        probe = armlab.Robot(
-            name="probe", convention="general", joints=joints, links=links, parents=[-1, -1]
-        )
-        m01 = float(probe.mass_matrix(np.array([0.3, 0.4]))[0, 1])
-    except (ArmlabError, NotImplementedError) as e:
-        return f"the core's tree dynamics are not in yet ({e})"
-    if abs(m01) > 1e-12:
-        return (
-            f"the core's dynamics treat a tree as a chain (M_01 = {m01:.3g} for two base branches)"
-        )
-    return ""
-
-
-@pytest.fixture(scope="module")
-def core_dynamics():
-    reason = core_tree_dynamics_missing()
-    if reason:
-        pytest.skip(reason)
-
-
 # ----------------------------------------------------------------------------------------------------
 # kinematics
 
@@ -217,7 +188,7 @@ def test_a_dh_chain_as_a_tree_is_the_chain():
 # dynamics
 
 
-def test_dynamics_match_the_core(case, core_dynamics):
+def test_dynamics_match_the_core(case):
     robot, _, dyn = case
     f_m, f_c, f_g, f_b = (dyn.lambdify(x) for x in ("mass_matrix", "coriolis", "gravity", "bias"))
     f_t = dyn.lambdify("kinetic_energy")
@@ -264,7 +235,7 @@ def test_mimic_is_the_reduced_system():
         assert relative_error(f_g(q), G.T @ f_gf(q_full)) <= TOL
 
 
-def test_lock_a_coordinate_of_a_tree(core_dynamics):
+def test_lock_a_coordinate_of_a_tree():
     """Locking the prismatic branch gives the dynamics of the robot with that joint fixed."""
     robot = branching_robot()
     dyn = SymbolicDynamics.from_robot(robot, lock={"slide": 0.1}, simplify=False)
