@@ -8,7 +8,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import sympy as sp
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 import armlab
@@ -20,6 +20,9 @@ _tilt = st.one_of(st.just(0.0), st.floats(1e-300, 1.0), st.floats(-1.0, -1e-300)
 
 @settings(max_examples=300, deadline=None)
 @given(x=_tilt, y=_tilt, sign=st.sampled_from([1.0, -1.0]), scale=st.floats(1e-3, 1e3))
+# a tilt whose square underflows to a subnormal number: |v|^2 nonzero, 2 / |v|^2 infinite
+@example(x=0.0, y=8.379026244105224e-159, sign=-1.0, scale=1.0)
+@example(x=0.0, y=8.379026244105224e-159, sign=1.0, scale=1.0)
 def test_align_z_is_a_rotation_onto_the_axis(x, y, sign, scale):
     axis = np.array([x, y, sign])
     axis = axis / np.linalg.norm(axis)

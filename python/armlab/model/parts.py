@@ -148,10 +148,14 @@ def align_z(axis: np.ndarray) -> np.ndarray:
     if float(v @ v) == 0.0:  # along z exactly: no turn, or a half turn about x
         return np.eye(3) if c > 0.0 else np.diag([1.0, -1.0, -1.0])
     k = np.array([[0, -v[2], v[1]], [v[2], 0, -v[0]], [-v[1], v[0], 0]])
-    # 1 / (1 + c) loses digits as the axis nears -z (1 + c cancels); (1 - c) / |v|^2 is the same
-    # number, exact to rounding there, since |v|^2 = 1 - c^2 comes from the axis' x and y alone
-    f = 1.0 / (1.0 + c) if c >= 0.0 else (1.0 - c) / float(v @ v)
-    return np.eye(3) + k + f * (k @ k)
+    # Rodrigues: R = I + K + K^2 / (1 + c), with K^2 = |v|^2 (u u^T - I) for u the unit vector along
+    # v. The factor g = |v|^2 / (1 + c) = 1 - c is taken as |v|^2 / (1 + c) near +z (1 - c would
+    # cancel) and as 1 - c near -z (1 + c would cancel); u is found from v scaled by its largest
+    # component, so that a tiny v (whose square underflows) keeps its direction
+    vs = v / float(np.abs(v).max())
+    u = vs / float(np.linalg.norm(vs))
+    g = float(v @ v) / (1.0 + c) if c >= 0.0 else 1.0 - c
+    return np.eye(3) + k + g * (np.outer(u, u) - np.eye(3))
 
 
 # ----------------------------------------------------------------------------------------------------
