@@ -4,8 +4,10 @@ figures of studies, and animations. This package is the public face of the figur
 
 The modules, by concern: :mod:`~armlab.viz.robot` (the arm in 3D, its frames, a side view, saved
 pictures), :mod:`~armlab.viz.mesh` (the robot's triangles and stick figures, numbers only),
-:mod:`~armlab.viz.faces` (cutting and sorting faces for matplotlib's painter's order),
-:mod:`~armlab.viz.style` (palette, shading, the 3D axes, saving), :mod:`~armlab.viz.workspace`,
+:mod:`~armlab.viz.faces` (cutting and sorting faces for a painter's order, numbers only),
+:mod:`~armlab.viz.sorted_mesh` (matplotlib's collection drawing them in that order),
+:mod:`~armlab.viz.look` (palette, names and shading, no plotting library needed),
+:mod:`~armlab.viz.style` (the 3D axes, panel margins, saving), :mod:`~armlab.viz.workspace`,
 :mod:`~armlab.viz.time` (figures over time of a trajectory), :mod:`~armlab.viz.study` (sweeps and
 tuning) and :mod:`~armlab.viz.animation`.
 
@@ -21,11 +23,24 @@ animations or the studies), so that a command drawing a few figures pays only fo
 from __future__ import annotations
 
 import importlib
+import importlib.util
 from typing import TYPE_CHECKING, Any
 
-from armlab._extras import require
+from armlab._extras import message
+from armlab.errors import MissingExtraError
 
-require("matplotlib", "plot", "plotting")  # one line naming the extra instead of a traceback
+
+def _installed(name: str) -> bool:
+    try:
+        return importlib.util.find_spec(name) is not None
+    except (ImportError, ValueError):
+        return False
+
+
+# one line naming the extra instead of a traceback; matplotlib itself is imported by the modules
+# that draw with it (the raster figures of armlab.viz.raster read only its font)
+if not _installed("matplotlib"):
+    raise MissingExtraError(message("plotting", "plot"))
 
 if TYPE_CHECKING:
     from armlab.viz.animation import SUFFIXES, animate, frame_times, overlay_lines
@@ -70,7 +85,18 @@ _MODULE_OF = {
 }
 
 #: The modules of the package (``viz.time`` and the like load on first use too).
-_MODULES = ("animation", "faces", "mesh", "robot", "study", "style", "time", "workspace")
+_MODULES = (
+    "animation",
+    "faces",
+    "look",
+    "mesh",
+    "robot",
+    "sorted_mesh",
+    "study",
+    "style",
+    "time",
+    "workspace",
+)
 
 __all__ = [
     "BASE_COLOR",

@@ -1,24 +1,19 @@
-"""Faces for matplotlib's painter's sort: cutting and splitting triangles so that mplot3d's far-to-near
-drawing orders them right, and the 3D collection that sorts and culls them at every draw.
+"""Faces for a painter's sort: cutting and splitting triangles so that drawing them far to near
+orders them right, and that order (numbers only: matplotlib's collection that uses it at every draw
+is :class:`armlab.viz.sorted_mesh.SortedMesh3D`; the compiled raster figures use it too).
 
 mplot3d draws polygons in the order of their depth, which goes wrong for large faces and for faces
 that pass through each other. The arm's faces are therefore cut across each primitive's long axis at
 a common spacing (parallel parts are cut at the same places), split until small, and drawn by
-:class:`SortedMesh3D`. Triangles are (M, 3, 3) arrays of vertices in metres, counter-clockwise seen
+:func:`painter_order`. Triangles are (M, 3, 3) arrays of vertices in metres, counter-clockwise seen
 from outside; the arrays "kept" alongside them hold one value per triangle and follow their triangle.
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Any
 
 import numpy as np
-from matplotlib.collections import PolyCollection
-from mpl_toolkits.mplot3d import proj3d
-from mpl_toolkits.mplot3d.art3d import Poly3DCollection
-
-from armlab.viz.style import view_vector
 
 __all__ = [
     "face_normals",
@@ -27,7 +22,8 @@ __all__ = [
     "slice_along",
     "slice_parts",
     "subdivide",
-    "SortedMesh3D",
+    "painter_order",
+    "sort_points",
 ]
 
 
@@ -107,45 +103,25 @@ def subdivide(tris: np.ndarray, keep: Sequence[np.ndarray], max_edge: float):
     return tris, keep
 
 
-class SortedMesh3D(Poly3DCollection):
-    """Closed, outward-wound triangles drawn with their own painter's sort and back-face culling.
+def painter_order(screen: np.ndarray, depth: np.ndarray) -> np.ndarray:
+    """The triangles to draw and their order, far to near: indices into the triangles whose screen
+    vertices ``screen`` (M, 3, 2) (x right, y up) turn counter-clockwise (faces turned away from the
+    camera are left out), by decreasing ``depth`` (M,) (larger is farther) of their
+    :func:`sort_points`."""
+    a = screen[:, 1] - screen[:, 0]
+    b = screen[:, 2] - screen[:, 0]
+    front = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0] > 0.0  # counter-clockwise on the screen
+    order = np.argsort(depth, kind="stable")[::-1]
+    return order[front[order]]
 
-    At every draw the triangles are projected with the axes' projection; faces wound clockwise on
-    the screen (turned away from the camera) are hidden, and the rest are drawn far to near by the
-    depth of the centre of their bounding box, each pushed back by its ``bias`` (m) along the view
-    direction first:
-    the inner walls of tubes and hollow sections get their bore width, so that they are always drawn
-    before the outer walls that hide them."""
 
-    def __init__(self, triangles: np.ndarray, rgba: np.ndarray, bias: np.ndarray, **kw: Any):
-        self._triangles = np.asarray(triangles, float)
-        self._rgba = np.asarray(rgba, float)
-        self._bias = np.asarray(bias, float)
-        self._edges = kw.pop("edges", True)
-        super().__init__(self._triangles, facecolors=self._rgba, **kw)
-
-    def do_3d_projection(self):
-        ax = self.axes
-        t = self._triangles
-        if not len(t):
-            return np.nan
-        flat = t.reshape(-1, 3)
-        xs, ys, _ = proj3d.proj_transform(flat[:, 0], flat[:, 1], flat[:, 2], ax.M)
-        v = np.column_stack([xs, ys]).reshape(-1, 3, 2)
-        a = v[:, 1] - v[:, 0]
-        b = v[:, 2] - v[:, 0]
-        front = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0] > 0.0  # counter-clockwise on the screen
-        eye = view_vector(ax.elev, ax.azim)
-        # the centre of each face's bounding box: the two halves of a quad get the same depth, so
-        # parallel walls cut at the same places (a sleeve on its column) sort by distance alone
-        c = (t.min(axis=1) + t.max(axis=1)) / 2.0 - self._bias[:, None] * eye
-        _, _, cz = proj3d.proj_transform(c[:, 0], c[:, 1], c[:, 2], ax.M)
-        order = np.argsort(cz, kind="stable")[::-1]  # larger projected z is farther
-        order = order[front[order]]
-        PolyCollection.set_verts(self, v[order], True)
-        self._facecolors2d = self._rgba[order]
-        self._edgecolors2d = self._rgba[order] if self._edges else np.zeros((0, 4))
-        return float(np.min(cz)) if len(cz) else np.nan
+def sort_points(tris: np.ndarray, bias: np.ndarray, eye: np.ndarray) -> np.ndarray:
+    """(M, 3) m: the point of each triangle (M, 3, 3) m whose depth orders it, the centre of its
+    bounding box pushed back by its ``bias`` (M,) m along ``eye`` (3,), the unit vector towards the
+    camera. The two halves of a quad get the same depth, so parallel walls cut at the same places (a
+    sleeve on its column) sort by distance alone; the inner walls of tubes and hollow sections get
+    their bore width as bias, so that they are always drawn before the outer walls that hide them."""
+    return (tris.min(axis=1) + tris.max(axis=1)) / 2.0 - bias[:, None] * eye
 
 
 def slice_parts(

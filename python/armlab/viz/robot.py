@@ -31,7 +31,6 @@ from mpl_toolkits.mplot3d.art3d import Line3DCollection
 from armlab import _arrays
 from armlab.errors import ArgumentError
 from armlab.viz.faces import (
-    SortedMesh3D,
     face_normals,
     over_box,
     slice_parts,
@@ -46,6 +45,7 @@ from armlab.viz.mesh import (
     robot_scale,
     transform_points,
 )
+from armlab.viz.sorted_mesh import SortedMesh3D
 from armlab.viz.style import (
     AXIS_COLORS,
     DEFAULT_VIEW,
@@ -158,7 +158,7 @@ def _add_arm_faces(
     floor_z: float | None,
     size: float,
 ) -> None:
-    """The arm's faces as :class:`~armlab.viz.faces.SortedMesh3D` collections (gid
+    """The arm's faces as :class:`~armlab.viz.sorted_mesh.SortedMesh3D` collections (gid
     ``"armlab-robot"``): base parts lying flat on the floor a layer of their own under the rest,
     every primitive cut across its long axis every ``max_edge`` m (default 1/8 of the arm's
     ``size``, m) and split to at most 1.5 times that, shaded by ``light``. Small faces, aligned
