@@ -17,44 +17,10 @@ from matplotlib.figure import Figure
 from matplotlib.ticker import MaxNLocator
 from mpl_toolkits.mplot3d.art3d import Line3DCollection
 
-from armlab.errors import ArgumentError
+from armlab.viz.series import THIN_POINTS, TITLES, joint_scale, thin
 from armlab.viz.style import PALETTE, grid_margins, new_3d_axes, place_axis_labels, save_figure
 
 __all__ = ["THIN_POINTS", "plot_joint_responses", "plot_trajectory", "plot_tool_path", "thin"]
-
-
-def _joint_scale(robot: Any, i: int, quantity: str) -> tuple[float, str]:
-    """Display factor and unit of joint i for a quantity: revolute angles in degrees."""
-    prismatic = robot.joint_types[i] == "prismatic"
-    if quantity in ("q", "q_ref", "error"):
-        return (1.0, "m") if prismatic else (180.0 / math.pi, "deg")
-    if quantity in ("qd", "qd_ref"):
-        return (1.0, "m/s") if prismatic else (180.0 / math.pi, "deg/s")
-    if quantity == "qdd":
-        return (1.0, "m/s²") if prismatic else (180.0 / math.pi, "deg/s²")
-    if quantity == "tau":
-        return (1.0, "N") if prismatic else (1.0, "N m")
-    raise ArgumentError(f"quantity: expected q, qd, qdd, tau or error, got {quantity!r}")
-
-
-THIN_POINTS = 2000
-"""The most points a line of a time plot keeps (:func:`thin`): more than a figure's pixels across."""
-
-
-def thin(t: np.ndarray, y: np.ndarray, points: int = THIN_POINTS) -> tuple[np.ndarray, np.ndarray]:
-    """``(t, y)`` with at most about ``points`` samples, keeping each stretch's smallest and largest
-    value in time order (so peaks, steps and the saturation plateaus stay as drawn); the first and
-    last samples are kept. Short series come back unchanged."""
-    n = len(t)
-    if n <= points:
-        return t, y
-    k = max(2, int(np.ceil(2 * n / points)))  # samples per stretch; two kept per stretch
-    m = (n - 2) // k * k
-    body = np.arange(1, 1 + m).reshape(-1, k)
-    vals = y[body]
-    lo, hi = body[np.arange(len(body)), vals.argmin(1)], body[np.arange(len(body)), vals.argmax(1)]
-    keep = np.unique(np.concatenate([[0], lo, hi, np.arange(1 + m, n)]))
-    return t[keep], y[keep]
 
 
 def _few_ticks(ax: Any, nbins: int = 5) -> None:
@@ -82,15 +48,6 @@ def _in_view_locator(nbins: int) -> _InViewLocator:
     return _InViewLocator(nbins, steps=[1, 2, 2.5, 5, 10])
 
 
-_TITLES = {
-    "q": "position",
-    "qd": "velocity",
-    "qdd": "acceleration",
-    "tau": "effort",
-    "error": "error, ref − q",
-}
-
-
 def plot_joint_responses(
     traj: Any, path: Any = None, *, title: str | None = None, band: float = 0.02
 ) -> Figure:
@@ -107,7 +64,7 @@ def plot_joint_responses(
     grid_margins(fig, hspace=0.45, wspace=0.25)
     for i in range(n):
         ax = axes[i]
-        s, unit = _joint_scale(robot, i, "q")
+        s, unit = joint_scale(robot, i, "q")
         color = PALETTE[(i + 1) % len(PALETTE)]
         ax.plot(*thin(t, traj.q_ref[:, i] * s), color="0.35", ls="--", lw=1.2, label="reference")
         ax.plot(*thin(t, traj.q[:, i] * s), color=color, lw=1.8, label=robot.joint_names[i])
@@ -177,7 +134,7 @@ def plot_trajectory(
     joint, references dashed where they exist. Saved to ``path`` when given."""
     robot, t, n = traj.robot, traj.t, traj.n
     for qty in quantities:
-        _joint_scale(robot, 0, qty)  # rejects unknown quantities before drawing
+        joint_scale(robot, 0, qty)  # rejects unknown quantities before drawing
     fig = Figure(figsize=(3.4 * n, 2.3 * len(quantities) + 0.6))
     axes = fig.subplots(len(quantities), n, squeeze=False, sharex=True)
     grid_margins(fig, wspace=0.45, hspace=0.15)
@@ -186,7 +143,7 @@ def plot_trajectory(
         ref = {"q": traj.q_ref, "qd": traj.qd_ref}.get(qty)
         for i in range(n):
             ax = axes[r, i]
-            s, unit = _joint_scale(robot, i, qty)
+            s, unit = joint_scale(robot, i, qty)
             color = PALETTE[(i + 1) % len(PALETTE)]
             if ref is not None:
                 ax.plot(*thin(t, ref[:, i] * s), color="0.35", ls="--", lw=1.0)
@@ -201,7 +158,7 @@ def plot_trajectory(
                 ax.set_title(robot.joint_names[i], fontsize=10, y=1.0)
             if r == len(quantities) - 1:
                 ax.set_xlabel("t (s)")
-            ax.set_ylabel(f"{_TITLES.get(qty, qty)} ({unit})", fontsize=8)
+            ax.set_ylabel(f"{TITLES.get(qty, qty)} ({unit})", fontsize=8)
     # every panel's data in: the shared time axis is final
     at = axes[-1, 0].xaxis.get_majorticklocs()
     for ax in axes[:-1].ravel():
