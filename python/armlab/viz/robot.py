@@ -30,13 +30,8 @@ from mpl_toolkits.mplot3d.art3d import Line3DCollection
 
 from armlab import _arrays
 from armlab.errors import ArgumentError
-from armlab.viz.faces import (
-    face_normals,
-    over_box,
-    slice_parts,
-    split_at,
-    subdivide,
-)
+from armlab.viz.arm_faces import arm_layers, drawing_box
+from armlab.viz.faces import face_normals
 from armlab.viz.mesh import (
     RobotMesh,
     coincident_groups,
@@ -104,50 +99,6 @@ def _floor(ax: Any, mesh: RobotMesh, z_low: float, world: bool, shadow: bool) ->
     return floor_z
 
 
-def _drawing_box(
-    robot: Any, q: np.ndarray, mesh: RobotMesh, world: bool, frames: bool, frame_scale: float
-) -> tuple[np.ndarray, np.ndarray]:
-    """The box (3,), (3,) m holding the arm's triangles and, with ``frames``, the frames' axes."""
-    tris = mesh.triangles
-    lo = tris.reshape(-1, 3).min(axis=0) if len(tris) else np.zeros(3)
-    hi = tris.reshape(-1, 3).max(axis=0) if len(tris) else np.zeros(3)
-    if frames:
-        frames_all = np.asarray(robot.fk_all(q))
-        if world:
-            frames_all = robot.base @ frames_all
-        origins = frames_all[:, :3, 3]
-        lo = np.minimum(lo, origins.min(axis=0) - frame_scale)
-        hi = np.maximum(hi, origins.max(axis=0) + frame_scale)
-    return lo, hi
-
-
-def _flat_base_parts(mesh: RobotMesh, floor_z: float | None, size: float) -> np.ndarray:
-    """(M,) bool: the triangles of base parts lying flat on the floor (a plate), within 3 % of the
-    arm's size (m) above it."""
-    tris = mesh.triangles
-    flat = np.zeros(len(tris), bool)
-    if floor_z is None:
-        return flat
-    for k in np.unique(mesh.part[mesh.link == 0]):
-        sel = mesh.part == k
-        z = tris[sel][:, :, 2]
-        if z.min() >= floor_z - 1e-9 and z.max() <= floor_z + 0.03 * size:
-            flat |= sel
-    return flat
-
-
-def _cut_at_plate(t: np.ndarray, keep: list[np.ndarray], plate: np.ndarray):
-    """Cuts the triangles ``t`` off at the top of the plate's triangles ``plate`` inside its
-    footprint: the painter's sort cannot order faces that pass through each other (the column
-    standing in the plate)."""
-    fl = plate.reshape(-1, 3)
-    top = float(fl[:, 2].max())
-    box = (fl[:, :2].min(axis=0), fl[:, :2].max(axis=0))
-    t, keep = split_at(t, keep, t[:, :, 2] - top, over_box(t, box))
-    hidden = over_box(t, box) & (t[:, :, 2].max(axis=1) <= top + 1e-9)
-    return t[~hidden], [x[~hidden] for x in keep]
-
-
 def _add_arm_faces(
     ax: Any,
     mesh: RobotMesh,
@@ -158,33 +109,24 @@ def _add_arm_faces(
     floor_z: float | None,
     size: float,
 ) -> None:
-    """The arm's faces as :class:`~armlab.viz.sorted_mesh.SortedMesh3D` collections (gid
-    ``"armlab-robot"``): base parts lying flat on the floor a layer of their own under the rest,
-    every primitive cut across its long axis every ``max_edge`` m (default 1/8 of the arm's
-    ``size``, m) and split to at most 1.5 times that, shaded by ``light``. Small faces, aligned
-    between parallel parts, sort well by depth."""
-    edge = max_edge if max_edge is not None else size / 8.0
-    tris = mesh.triangles
-    normals = face_normals(tris)
+    """The arm's faces (:func:`armlab.viz.arm_faces.arm_layers`) as
+    :class:`~armlab.viz.sorted_mesh.SortedMesh3D` collections (gid ``"armlab-robot"``): base parts
+    lying flat on the floor a layer of their own under the rest, every primitive cut across its
+    long axis every ``max_edge`` m (default 1/8 of the arm's ``size``, m) and split to at most 1.5
+    times that, shaded by ``light``. Small faces, aligned between parallel parts, sort well by
+    depth."""
     eye = view_vector(ax.elev, ax.azim)
-    flat = _flat_base_parts(mesh, floor_z, size)
-    layers = [(flat, 1.8), (~flat, 2.0)] if flat.any() else [(~flat, 2.0)]
-    for sel, zorder in layers:
-        t, part = tris[sel], mesh.part[sel]
-        keep = [normals[sel], rgb[sel], mesh.bore[sel], part]
-        if zorder == 2.0 and flat.any():
-            t, keep = _cut_at_plate(t, keep, tris[flat])
-        t, keep = slice_parts(t, keep[:3], keep[3], mesh.axis, edge)
-        t, (nrm, face_rgb, bias) = subdivide(t, keep, 1.5 * edge)
-        face = shade(nrm, face_rgb, light, eye)
-        rgba = np.column_stack([face, np.full(len(face), alpha)])
+    layers = arm_layers(
+        mesh, rgb, light, eye, alpha=alpha, max_edge=max_edge, floor_z=floor_z, size=size
+    )
+    for layer in layers:
         poly = SortedMesh3D(
-            t,
-            rgba,
-            bias,
-            edges=alpha >= 1.0,  # face-coloured edges hide the seams; not when translucent
-            linewidths=0.35 if alpha >= 1.0 else 0.0,
-            zorder=zorder,
+            layer.triangles,
+            layer.rgba,
+            layer.bias,
+            edges=layer.edges,  # face-coloured edges hide the seams; not when translucent
+            linewidths=0.35 if layer.edges else 0.0,
+            zorder=layer.zorder,
         )
         poly.set_gid("armlab-robot")
         ax.add_collection3d(poly)
@@ -281,7 +223,7 @@ def draw_robot(
     if view is not None:
         ax.view_init(elev=view[0], azim=view[1])
     rgb_of = link_colors(robot, colors)
-    lo, hi = _drawing_box(robot, q, mesh, world, frames, frame_scale)
+    lo, hi = drawing_box(robot, q, mesh, world, bool(frames), frame_scale)
     floor_z = _floor(ax, mesh, float(lo[2]), world, shadow) if floor else None
     if len(mesh.triangles):
         materials = not (isinstance(colors, Mapping) and "base" in colors)
