@@ -28,6 +28,7 @@ __all__ = [
     "tick_marks",
     "tick_label_points",
     "label_point",
+    "mpl_text",
     "PANE_COLOR",
     "FLOOR_COLOR",
     "GRID_COLOR",
@@ -129,6 +130,38 @@ def _draw_grid(pic: Picture, fr: Frame3D) -> None:
         pic.canvas.segments(xy, rgba(GRID_COLOR), px(GRID_WIDTH))
 
 
+#: matplotlib's box of a line of text in DejaVu Sans (em): from the bottom of "p" below the baseline
+#: to the top of "l" above it, whatever the text (its vertical alignment is to this box).
+TEXT_DESCENT, TEXT_TOP = 0.208, 0.760
+_VA_SHIFT = {
+    "top": TEXT_TOP,
+    "center": (TEXT_TOP - TEXT_DESCENT) / 2.0,
+    "center_baseline": TEXT_TOP / 2.0,  # the baseline half the box's top height below the anchor
+    "bottom": -TEXT_DESCENT,
+}
+
+
+def mpl_text(
+    pic: Picture,
+    s: str,
+    x: float,
+    y: float,
+    size: float,
+    *,
+    ha: float = 0.0,
+    va: str = "baseline",
+    rotation: float = 0.0,
+) -> None:
+    """Draws ``s`` at ``size`` pt anchored at (x, y) px as matplotlib aligns it: ``va`` "top",
+    "center", "center_baseline", "bottom" or "baseline" of matplotlib's text box (:data:`TEXT_TOP`,
+    :data:`TEXT_DESCENT`), ``ha`` the fraction of the width left of the anchor, ``rotation`` degrees
+    counter-clockwise about the anchor."""
+    shift = _VA_SHIFT.get(va, 0.0) * px(size)  # baseline this far below the anchor, unrotated
+    a = math.radians(rotation)
+    bx, by = x + shift * math.sin(a), y + shift * math.cos(a)
+    pic.text(s, bx, by, size, ha=ha, va="baseline", rotation=rotation)
+
+
 def _text_angle(d: np.ndarray) -> float:
     """The angle (degrees, counter-clockwise on the screen, in (-90, 90]) of text written along the
     screen direction ``d`` (2,) px (x right, y down)."""
@@ -173,11 +206,11 @@ def _draw_axis(pic: Picture, fr: Frame3D, i: int, label: str) -> None:
         pic.canvas.segments(cam.to_px(tick_marks(fr, i)), black, px(LINE_WIDTH))
         at = cam.to_px(tick_label_points(fr, i))
         for (x, y), s in zip(at, tick_labels(fr.ticks[i])):
-            pic.text(s, x, y, TICK_SIZE, ha=0.5, va="top")
+            mpl_text(pic, s, x, y, TICK_SIZE, ha=0.5, va="top")
     if label:
         x, y = cam.to_px(label_point(fr, i))
         angle = _text_angle(ends[1] - ends[0]) if len(label) > 4 else 0.0
-        pic.text(label, x, y, LABEL_SIZE, ha=0.5, va="center", rotation=angle)
+        mpl_text(pic, label, x, y, LABEL_SIZE, ha=0.5, va="center", rotation=angle)
 
 
 def draw_frame_3d(

@@ -29,7 +29,7 @@ from armlab.viz.look import (
     view_vector,
 )
 from armlab.viz.mesh import robot_mesh
-from armlab.viz.raster.axes3d import draw_frame_3d
+from armlab.viz.raster.axes3d import TEXT_DESCENT, TEXT_TOP, draw_frame_3d, mpl_text
 from armlab.viz.raster.camera import Camera, equal_limits
 from armlab.viz.raster.canvas import Picture, px, rgba
 from armlab.viz.raster.colormap import viridis
@@ -166,8 +166,7 @@ def _draw_legend(pic: Picture, square: tuple[float, float, float], t0: float, t1
     """The legend of the start and end markers at the axes' upper left, framed."""
     fs = px(LEGEND_SIZE)
     pad, spacing, handle, gap, border = 0.4 * fs, 0.5 * fs, 2.0 * fs, 0.8 * fs, 0.5 * fs
-    _, asc, desc = pic.canvas.text_extent("lp", fs)
-    row = asc + desc
+    row = (TEXT_TOP + TEXT_DESCENT) * fs
     entries = [("o", 0.0, f"start, t = {t0:.2f} s"), ("X", 1.0, f"end, t = {t1:.2f} s")]
     text_w = max(pic.text_width(s, LEGEND_SIZE) for *_, s in entries)
     x0, y0 = square[0] + border, square[1] + border
@@ -178,7 +177,7 @@ def _draw_legend(pic: Picture, square: tuple[float, float, float], t0: float, t1
     for k, (kind, v, label) in enumerate(entries):
         yc = y0 + pad + k * (row + spacing) + row / 2.0
         _draw_marker(pic, kind, np.array([x0 + pad + handle / 2.0, yc]), viridis(v), None)
-        pic.text(label, x0 + pad + handle + gap, yc, LEGEND_SIZE, va="center")
+        mpl_text(pic, label, x0 + pad + handle + gap, yc, LEGEND_SIZE, va="center")
 
 
 def _draw_colorbar(pic: Picture, bar: tuple[float, float, float, float], t0: float, t1: float):
@@ -206,9 +205,9 @@ def _draw_colorbar(pic: Picture, bar: tuple[float, float, float, float], t0: flo
     labels = tick_labels(ticks)
     lx = x1 + px(TICK_LENGTH + TICK_PAD)
     for s, y in zip(labels, ys):
-        pic.text(s, lx, y, BAR_SIZE, va="center")
+        mpl_text(pic, s, lx, y, BAR_SIZE, va="center_baseline")
     widest = max((pic.text_width(s, BAR_SIZE) for s in labels), default=0.0)
-    pic.text("time (s)", lx + widest + px(LABEL_PAD), (y0 + y1) / 2.0, BAR_SIZE, ha=0.5,
+    mpl_text(pic, "time (s)", lx + widest + px(LABEL_PAD), (y0 + y1) / 2.0, BAR_SIZE, ha=0.5,
              va="top", rotation=90.0)  # fmt: skip
 
 
