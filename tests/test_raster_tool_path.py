@@ -30,7 +30,14 @@ from mpl_toolkits.mplot3d import proj3d  # noqa: E402
 from PIL import Image  # noqa: E402
 
 from armlab.errors import ArgumentError  # noqa: E402
-from armlab.viz.look import DEFAULT_VIEW, link_colors, view_vector  # noqa: E402
+from armlab.viz.arm_faces import arm_layers, drawing_box  # noqa: E402
+from armlab.viz.look import (  # noqa: E402
+    DEFAULT_VIEW,
+    default_light,
+    face_colors,
+    link_colors,
+    view_vector,
+)
 from armlab.viz.mesh import robot_mesh  # noqa: E402
 from armlab.viz.raster.axes3d import (  # noqa: E402
     Frame3D,
@@ -226,13 +233,40 @@ def test_panes_edges_ticks_and_labels_where_mplot3d_puts_them(elev, azim):
 # pixels
 
 
-def test_end_marker_at_the_projected_end_point(traj, drawn, mpl_fig):
+@pytest.mark.parametrize("which, kind", [(0, "start"), (-1, "end")])
+def test_markers_at_the_projected_start_and_end_points(traj, drawn, mpl_fig, which, kind):
     ax = mpl_fig.axes[0]
-    end = (traj.robot.base @ traj.tool_pose[-1])[:3, 3]
-    x, y = mpl_px(mpl_fig, ax, end[None])[0]
+    point = (traj.robot.base @ traj.tool_pose[which])[:3, 3]
+    x, y = mpl_px(mpl_fig, ax, point[None])[0]
     patch = drawn[int(y) - 1 : int(y) + 2, int(x) - 1 : int(x) + 2].reshape(-1, 3)
-    yellow = np.array(cm.viridis(1.0)[:3]) * 255
-    assert np.abs(patch - yellow).max() <= 3
+    fill = np.array(cm.viridis(0.0 if kind == "start" else 1.0)[:3]) * 255
+    assert np.abs(patch - fill).max() <= 3, kind
+
+
+def test_one_pipeline_matplotlib_draws_the_same_faces(traj):
+    """draw_robot's sorted collections hold the triangles, colours and biases of arm_layers."""
+    from armlab.viz.robot import draw_robot
+
+    fig = Figure(figsize=(4, 4))
+    ax = fig.add_subplot(projection="3d")
+    draw_robot(traj.robot, traj.q[-1], ax, legend=False)
+    theirs = [c for c in ax.collections if c.get_gid() == "armlab-robot"]
+    mesh = robot_mesh(traj.robot, traj.q[-1], world=True)
+    lo, hi = drawing_box(traj.robot, traj.q[-1], mesh)
+    ours = arm_layers(
+        mesh,
+        face_colors(mesh, link_colors(traj.robot, None)),
+        default_light(*DEFAULT_VIEW),
+        view_vector(*DEFAULT_VIEW),
+        floor_z=min(0.0, float(lo[2])),
+        size=float(np.max(hi - lo)),
+    )
+    assert len(theirs) == len(ours) == 2  # the plate, then the rest
+    for c, layer in zip(theirs, ours):
+        assert c.get_zorder() == layer.zorder
+        assert np.array_equal(c._triangles, layer.triangles)
+        assert np.array_equal(c._rgba, layer.rgba)
+        assert np.array_equal(c._bias, layer.bias)
 
 
 def _link_middles(traj) -> list[tuple[int, np.ndarray]]:

@@ -230,7 +230,7 @@ def _arm_and_path(
     if len(xy) > 1:
         colors = viridis((times[: len(xy) - 1] - times[0]) / span)
         segs = np.stack([xy[:-1], xy[1:]], axis=1)
-        pic.canvas.segments(segs, colors, px(PATH_WIDTH), cap="round", clip=clip)
+        pic.canvas.segments(segs, colors, px(PATH_WIDTH), clip=clip)
     _draw_marker(pic, "o", xy[0], viridis(0.0), clip)
     _draw_marker(pic, "X", xy[-1], viridis(1.0), clip)
 
