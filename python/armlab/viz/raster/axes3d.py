@@ -205,7 +205,7 @@ def _draw_axis(pic: Picture, fr: Frame3D, i: int, label: str) -> None:
     if len(fr.ticks[i]):
         pic.canvas.segments(cam.to_px(tick_marks(fr, i)), black, px(LINE_WIDTH))
         at = cam.to_px(tick_label_points(fr, i))
-        for (x, y), s in zip(at, tick_labels(fr.ticks[i])):
+        for (x, y), s in zip(at, tick_labels(fr.ticks[i].tolist())):
             mpl_text(pic, s, x, y, TICK_SIZE, ha=0.5, va="top")
     if label:
         x, y = cam.to_px(label_point(fr, i))

@@ -23,9 +23,9 @@ _RGB = np.array([[int(h[j : j + 2], 16) / 255.0 for j in (1, 3, 5)] for _, h in 
 def viridis(x: np.ndarray | float) -> np.ndarray:
     """(..., 4) RGBA in [0, 1] (opaque) of the values ``x`` (...) in [0, 1] (values outside are
     clipped to it; NaN gives NaN)."""
-    x = np.clip(np.asarray(x, dtype=float), 0.0, 1.0)
-    out = np.empty((*x.shape, 4))
+    v = np.clip(np.asarray(x, dtype=float), 0.0, 1.0)
+    out = np.empty((*v.shape, 4))
     for c in range(3):
-        out[..., c] = np.interp(x, _AT, _RGB[:, c])
+        out[..., c] = np.interp(v, _AT, _RGB[:, c])
     out[..., 3] = 1.0
     return out

@@ -202,7 +202,7 @@ def _draw_colorbar(pic: Picture, bar: tuple[float, float, float, float], t0: flo
                      np.column_stack([np.full(len(ys), x1 + px(TICK_LENGTH)), ys])], axis=1)  # fmt: skip
     if len(segs):
         pic.canvas.segments(segs, black, px(FRAME_WIDTH))
-    labels = tick_labels(ticks)
+    labels = tick_labels(ticks.tolist())
     lx = x1 + px(TICK_LENGTH + TICK_PAD)
     for s, y in zip(labels, ys):
         mpl_text(pic, s, lx, y, BAR_SIZE, va="center_baseline")
