@@ -47,7 +47,11 @@ from armlab.viz.raster.axes3d import (  # noqa: E402
 )
 from armlab.viz.raster.camera import Camera, equal_limits  # noqa: E402
 from armlab.viz.raster.colormap import viridis  # noqa: E402
-from armlab.viz.raster.tool_path import draw_tool_path, figure_layout  # noqa: E402
+from armlab.viz.raster.tool_path import (  # noqa: E402
+    draw_tool_path,
+    figure_layout,
+    tool_path_camera,
+)
 from armlab.viz.time import _in_view_locator  # noqa: E402
 
 SIZE = 1050  # px: 7 in at 150 dpi
@@ -227,6 +231,20 @@ def test_panes_edges_ticks_and_labels_where_mplot3d_puts_them(elev, azim):
         labels = np.array([t.label1.get_position() for t in ticks])
         assert np.allclose(labels, fr.cam.projected(tick_label_points(fr, i)), atol=1e-12)
         assert np.allclose(axis.label.get_position(), fr.cam.projected(label_point(fr, i)))
+
+
+def test_the_figure_is_framed_as_matplotlib_frames_it(traj, mpl_fig):
+    """Limits (both poses on the floor, equal scaling), the axes' square and the ticks of the
+    raster figure are those of plot_tool_path's axes."""
+    ax = mpl_fig.axes[0]
+    cam = tool_path_camera(traj)
+    assert np.allclose(cam.limits, [ax.get_xlim(), ax.get_ylim(), ax.get_zlim()], atol=1e-12)
+    assert np.allclose(cam.square, square_of(mpl_fig, ax), atol=1e-9)
+    fr = Frame3D(cam)
+    for i, axis in enumerate((ax.xaxis, ax.yaxis, ax.zaxis)):
+        assert np.allclose(fr.ticks[i], axis.get_majorticklocs(), atol=1e-12)
+    pts = (traj.robot.base @ traj.tool_pose[::50])[:, :3, 3]
+    assert np.abs(cam.to_px(pts) - mpl_px(mpl_fig, ax, pts)).max() < 1e-9 * SIZE
 
 
 # ----------------------------------------------------------------------------------------------------

@@ -31,11 +31,11 @@ from armlab.viz.look import (
 from armlab.viz.mesh import robot_mesh
 from armlab.viz.raster.axes3d import TEXT_DESCENT, TEXT_TOP, draw_frame_3d, mpl_text
 from armlab.viz.raster.camera import Camera, equal_limits
-from armlab.viz.raster.canvas import Picture, px, rgba
+from armlab.viz.raster.canvas import DPI, Picture, px, rgba
 from armlab.viz.raster.colormap import viridis
 from armlab.viz.raster.panels import nice_ticks, tick_labels
 
-__all__ = ["draw_tool_path", "figure_layout", "marker_polygon"]
+__all__ = ["draw_tool_path", "figure_layout", "marker_polygon", "tool_path_camera"]
 
 #: The figure's size (in) and matplotlib's default subplot box (fractions: left, bottom, right,
 #: top, y up) that the 3D axes and the colour bar share.
@@ -235,6 +235,30 @@ def _arm_and_path(
     _draw_marker(pic, "X", xy[-1], viridis(1.0), clip)
 
 
+def _poses(traj: Any) -> list[dict[str, Any]]:
+    """The arm at the first (faint) and the last pose of ``traj`` (:func:`_pose`)."""
+    q = np.asarray(traj.q, float)
+    elev, azim = DEFAULT_VIEW
+    first = _pose(traj.robot, q[0], FIRST_ALPHA, elev, azim)
+    return [first, _pose(traj.robot, q[-1], 1.0, elev, azim)]
+
+
+def _camera(poses: list[dict[str, Any]], width: int, height: int) -> Camera:
+    """The camera framing both poses (their boxes' union on the last one's floor, equal scaling)
+    on a picture ``width`` x ``height`` px laid out as :func:`figure_layout`."""
+    lo = np.minimum(poses[0]["lo"], poses[1]["lo"])
+    hi = np.maximum(poses[0]["hi"], poses[1]["hi"])
+    limits, aspect = equal_limits(lo, hi, poses[1]["floor_z"])
+    return Camera(limits, aspect, *DEFAULT_VIEW, figure_layout(width, height)[0])
+
+
+def tool_path_camera(traj: Any) -> Camera:
+    """The :class:`~armlab.viz.raster.camera.Camera` of :func:`draw_tool_path`'s figure of
+    ``traj`` (its axis limits, m, and its projection onto the 1050 x 1050 px picture)."""
+    side = round(SIZE_IN * DPI)
+    return _camera(_poses(traj), side, side)
+
+
 def draw_tool_path(
     traj: Any, path: Any, *, every: int | None = None, title: str | None = None
 ) -> Path:
@@ -257,15 +281,10 @@ def draw_tool_path(
         raise ArgumentError(f"path {str(path)!r}: expected a file name ending in .png")
     p = _checked(traj, every)
     robot, t = traj.robot, np.asarray(traj.t, float)
-    q = np.asarray(traj.q, float)
-    elev, azim = DEFAULT_VIEW
-    poses = [_pose(robot, q[0], FIRST_ALPHA, elev, azim), _pose(robot, q[-1], 1.0, elev, azim)]
-    lo = np.minimum(poses[0]["lo"], poses[1]["lo"])
-    hi = np.maximum(poses[0]["hi"], poses[1]["hi"])
-    limits, aspect = equal_limits(lo, hi, poses[1]["floor_z"])
+    poses = _poses(traj)
     pic = Picture(SIZE_IN, SIZE_IN)
     square, bar = figure_layout(pic.width_px, pic.height_px)
-    cam = Camera(limits, aspect, elev, azim, square)
+    cam = _camera(poses, pic.width_px, pic.height_px)
     draw_frame_3d(pic, cam)
     k = max(1, every or len(p) // PATH_POINTS)
     t0, t1 = float(t[0]), float(t[-1])
