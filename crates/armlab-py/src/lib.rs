@@ -29,6 +29,7 @@ mod ik;
 mod kinematics;
 mod method;
 mod ocp;
+mod raster;
 mod simulate;
 mod topp;
 
@@ -395,6 +396,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyModel>()?;
     ik::register(m)?;
     ocp::register(m)?;
+    raster::register(m)?;
     simulate::register(m)?;
     topp::register(m)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
