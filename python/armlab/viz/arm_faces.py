@@ -85,7 +85,8 @@ def flat_base_parts(mesh: RobotMesh, floor_z: float | None, size: float) -> np.n
     flat = np.zeros(len(tris), bool)
     if floor_z is None:
         return flat
-    for k in np.unique(mesh.part[mesh.link == 0]):
+    # the base's primitives in increasing order (np.unique would import numpy.ma: ~20 ms)
+    for k in np.flatnonzero(np.bincount(mesh.part[mesh.link == 0])):
         sel = mesh.part == k
         z = tris[sel][:, :, 2]
         if z.min() >= floor_z - 1e-9 and z.max() <= floor_z + 0.03 * size:
