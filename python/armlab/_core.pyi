@@ -12,6 +12,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 __all__ = [
+    "Canvas",
     "Model",
     "evaluate_reference",
     "ik_analytic",
@@ -290,3 +291,59 @@ def ocp_closed_loop(
     u_ub: list[float],
     x0: list[float],
 ) -> tuple[_F64, _F64]: ...
+
+_RGBA = tuple[float, float, float, float]
+_Clip = tuple[float, float, float, float] | None
+
+@final
+class Canvas:
+    """An RGBA raster picture: anti-aliased lines, polygons and text in one font (pixels)."""
+
+    def __new__(cls, width: int, height: int, font: bytes) -> Canvas: ...
+    @property
+    def width(self) -> int: ...
+    @property
+    def height(self) -> int: ...
+    def fill_rect(
+        self, x0: float, y0: float, x1: float, y1: float, rgba: _RGBA, clip: _Clip = None
+    ) -> None: ...
+    def polyline(
+        self,
+        xy: ArrayLike,
+        rgba: _RGBA,
+        width: float,
+        dash: tuple[float, float] | None = None,
+        cap: str = "butt",
+        clip: _Clip = None,
+    ) -> None: ...
+    def segments(
+        self,
+        xy: ArrayLike,
+        rgba: _RGBA | ArrayLike,
+        width: float,
+        cap: str = "butt",
+        clip: _Clip = None,
+    ) -> None: ...
+    def polygons(
+        self,
+        xy: ArrayLike,
+        rgba: _RGBA | ArrayLike,
+        edge_width: float = 0.0,
+        edge_rgba: _RGBA | ArrayLike | None = None,
+        clip: _Clip = None,
+    ) -> None: ...
+    def text(
+        self,
+        s: str,
+        x: float,
+        y: float,
+        size: float,
+        rgba: _RGBA,
+        ha: float = 0.0,
+        va: str = "baseline",
+        rotation: float = 0.0,
+        clip: _Clip = None,
+    ) -> None: ...
+    def text_extent(self, s: str, size: float) -> tuple[float, float, float]: ...
+    def png(self, path: str) -> None: ...
+    def pixels(self) -> NDArray[np.uint8]: ...
