@@ -151,6 +151,10 @@ def test_non_finite_tool_poses_are_refused(traj, tmp_path):
     with pytest.raises(ArgumentError, match=r"traj\.tool_pose: expected finite poses.*t = "):
         draw_tool_path(bad, tmp_path / "x.png")
     assert not (tmp_path / "x.png").exists()
+    short = SimpleNamespace(robot=traj.robot, t=traj.t, q=traj.q[:-1], tool_pose=traj.tool_pose)
+    shape = rf"\({len(traj.t)}, {traj.robot.n}\)"
+    with pytest.raises(ArgumentError, match=rf"traj\.q: expected {shape} joint values"):
+        draw_tool_path(short, tmp_path / "x.png")
     with pytest.raises(ArgumentError, match="every: expected a positive whole number"):
         draw_tool_path(traj, tmp_path / "x.png", every=0)
     with pytest.raises(ArgumentError, match=r"expected a file name ending in \.png"):

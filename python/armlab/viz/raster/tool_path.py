@@ -106,6 +106,12 @@ def _checked(traj: Any, every: int | None) -> np.ndarray:
         )
     if not np.isfinite(t).all():
         raise ArgumentError("traj.t: expected finite times, got NaN or infinite values")
+    q_shape = np.shape(traj.q)
+    if q_shape != (len(t), traj.robot.n):
+        raise ArgumentError(
+            f"traj.q: expected ({len(t)}, {traj.robot.n}) joint values, one row per time, "
+            f"got {q_shape}"
+        )
     if every is not None and (isinstance(every, bool) or not isinstance(every, (int, np.integer))
                               or every < 1):  # fmt: skip
         raise ArgumentError(f"every: expected a positive whole number of samples, got {every!r}")
