@@ -18,7 +18,7 @@ from rich.table import Table
 
 import armlab
 from armlab.cli._common import ROBOT_HELP, console, err_console, fail, load_robot, print_json
-from armlab.cli._figures import FigureWorkers, start_figure_workers, write_figures
+from armlab.cli._figures import check_plotting, write_figures
 from armlab.cli._lazy import np
 from armlab.cli._tables import table
 from armlab.errors import ArmlabError
@@ -29,14 +29,12 @@ if TYPE_CHECKING:
 __all__ = [
     "CONTROLLERS",
     "REFERENCES",
-    "FigureWorkers",
     "make_controller",
     "make_reference",
     "metrics_table",
     "register",
     "scenario",
     "simulate_command",
-    "start_figure_workers",
     "write_figures",
 ]
 
@@ -227,10 +225,9 @@ def _write_run_files(
     out: Path,
     animate: Path | None,
     svg: bool = False,
-    workers: FigureWorkers | None = None,
 ) -> list[Path]:
     """The files a run asks for: the trajectory (``--save``, .csv or .npz), the figures
-    (``--plot`` into ``out``, PNG, and SVG with ``svg``; drawn by ``workers`` when given) and the
+    (``--plot`` into ``out``, PNG, and SVG with ``svg``) and the
     animation (``--animate``, .gif or .mp4)."""
     written: list[Path] = []
     if save is not None:
@@ -239,7 +236,7 @@ def _write_run_files(
         except OSError as err:
             fail(f"--save {save}: cannot be written: {err.strerror or err}")
     if plot_:
-        written += write_figures(traj, out, stem, svg=svg, workers=workers)
+        written += write_figures(traj, out, stem, svg=svg)
     if animate is not None:
         from armlab import viz
 
@@ -288,36 +285,32 @@ def simulate_command(
     """Simulate a step (or smooth) move under a controller, in the Rust core, and print the
     step-response metrics per joint (rise, overshoot, settling, steady-state error, peak effort,
     energy). Units: SI (m, rad, s, N, N m)."""
-    # the figures' processes start first: they load matplotlib while the run is simulated
-    workers = start_figure_workers(robot) if plot_ else None
+    if plot_:
+        check_plotting()  # before anything is simulated
+    r = load_robot(robot)
+    _check_outputs(wn, save)
+    q0, target, t_step, dur, step_dt = _experiment_setup(r, experiment, goal, duration, dt)
     try:
-        r = load_robot(robot)
-        _check_outputs(wn, save)
-        q0, target, t_step, dur, step_dt = _experiment_setup(r, experiment, goal, duration, dt)
-        try:
-            ctrl = make_controller(r, controller, derivative, wn)
-            ref = make_reference(r, reference, q0, target, t_step, 1.0)
-            traj = _simulate_with_spinner(
-                r,
-                ctrl,
-                ref,
-                q0,
-                as_json,
-                duration=dur,
-                dt=step_dt,
-                integrator=integrator,
-                control_dt=control_dt,
-                noise=noise,
-                effort_limits=not no_limits,
-            )
-        except ArmlabError as err:
-            fail(str(err))
-        m = armlab.step_metrics(traj)
-        stem = f"{r.name}_{controller}_{reference}"
-        written = _write_run_files(traj, stem, save, plot_, out, animate, svg, workers)
-    finally:
-        if workers is not None:
-            workers.close()
+        ctrl = make_controller(r, controller, derivative, wn)
+        ref = make_reference(r, reference, q0, target, t_step, 1.0)
+        traj = _simulate_with_spinner(
+            r,
+            ctrl,
+            ref,
+            q0,
+            as_json,
+            duration=dur,
+            dt=step_dt,
+            integrator=integrator,
+            control_dt=control_dt,
+            noise=noise,
+            effort_limits=not no_limits,
+        )
+    except ArmlabError as err:
+        fail(str(err))
+    m = armlab.step_metrics(traj)
+    stem = f"{r.name}_{controller}_{reference}"
+    written = _write_run_files(traj, stem, save, plot_, out, animate, svg)
     if as_json:
         print_json({"metrics": m.as_dict(), "files": [str(p) for p in written]})
         return
@@ -374,21 +367,18 @@ def scenario(
 
     if name != "pick-and-place":
         fail(f"scenario: expected pick-and-place, got {name!r}")
-    workers = start_figure_workers(robot) if plot_ else None
+    if plot_:
+        check_plotting()  # before anything is computed
+    r = load_robot(robot)
     try:
-        r = load_robot(robot)
-        try:
-            run = scenarios.pick_and_place(r, payload_mass=payload)
-        except ArmlabError as e:
-            fail(str(e))
-        console.print(_phases_table(r, run, payload))
-        if plot_:
-            stem = f"{r.name}_pick_and_place"
-            for f in write_figures(run.trajectory, out, stem, svg=svg, workers=workers):
-                console.print(f"wrote {f}")
-    finally:
-        if workers is not None:
-            workers.close()
+        run = scenarios.pick_and_place(r, payload_mass=payload)
+    except ArmlabError as e:
+        fail(str(e))
+    console.print(_phases_table(r, run, payload))
+    if plot_:
+        stem = f"{r.name}_pick_and_place"
+        for f in write_figures(run.trajectory, out, stem, svg=svg):
+            console.print(f"wrote {f}")
 
 
 def register(app: typer.Typer) -> None:
