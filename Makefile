@@ -39,7 +39,7 @@ demo: $(VENV)/.demo-built
 test: test-rust test-python
 
 test-rust:
-	cargo test -p armlab-core --release -q
+	cargo test -p armlab-core -p armlab-raster --release -q
 
 test-python: build
 	$(BIN)/python -m pytest -q
