@@ -51,6 +51,8 @@ MARKER_AREA, FIRST_ALPHA, PATH_POINTS = 70.0, 0.25, 1500
 TITLE_SIZE, LEGEND_SIZE, BAR_SIZE = 12.0, 8.0, 10.0
 TICK_LENGTH, TICK_PAD, LABEL_PAD, TITLE_PAD = 3.5, 3.5, 4.0, 6.0
 FRAME_WIDTH, LEGEND_FRAME = 0.8, 1.0
+#: The colours of the path's colour map (matplotlib's viridis has 256).
+_LEVELS = 256
 
 
 def figure_layout(
@@ -217,6 +219,21 @@ def _draw_colorbar(pic: Picture, bar: tuple[float, float, float, float], t0: flo
              va="top", rotation=90.0)  # fmt: skip
 
 
+def _draw_path(pic: Picture, xy: np.ndarray, frac: np.ndarray, clip: Any) -> None:
+    """The path through ``xy`` (P, 2) px, segment k in viridis at ``frac[k]`` (P - 1,) in [0, 1],
+    with the map's 256 colours (as matplotlib's colour map has them): each run of segments of one
+    colour one stroke, reaching a segment into the next run (drawn over it), so the line is as
+    opaque as its colour (thousands of sub-pixel segments each blended on its own would fade it)
+    and without seams."""
+    level = np.clip((frac * _LEVELS).astype(int), 0, _LEVELS - 1)
+    starts = np.flatnonzero(np.r_[True, level[1:] != level[:-1]])
+    ends = np.r_[starts[1:], len(level)]  # run r: segments starts[r] .. ends[r] - 1
+    colors = viridis(level[starts] / (_LEVELS - 1.0))
+    width = px(PATH_WIDTH)
+    for a, b, c in zip(starts, ends, colors):
+        pic.canvas.polyline(xy[a : min(b + 2, len(xy))], tuple(c), width, clip=clip)
+
+
 def _arm_and_path(
     pic: Picture, cam: Camera, poses: list[dict], pts: np.ndarray, times: np.ndarray, span: float
 ) -> None:
@@ -234,9 +251,7 @@ def _arm_and_path(
         _draw_layer(pic, cam, layer, eye, clip)
     xy = cam.to_px(pts)
     if len(xy) > 1:
-        colors = viridis((times[: len(xy) - 1] - times[0]) / span)
-        segs = np.stack([xy[:-1], xy[1:]], axis=1)
-        pic.canvas.segments(segs, colors, px(PATH_WIDTH), clip=clip)
+        _draw_path(pic, xy, (times[: len(xy) - 1] - times[0]) / span, clip)
     _draw_marker(pic, "o", xy[0], viridis(0.0), clip)
     _draw_marker(pic, "X", xy[-1], viridis(1.0), clip)
 
