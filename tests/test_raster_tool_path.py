@@ -341,3 +341,17 @@ def test_viridis_table_against_matplotlib():
     assert np.abs(viridis(x) - cm.viridis(x)).max() <= 2.0 / 255.0
     ends = viridis(np.array([-1.0, 2.0]))  # clipped to the ends of the map
     assert np.abs(ends - cm.viridis(np.array([0.0, 1.0]))).max() <= 2.0 / 255.0
+
+
+@pytest.mark.parametrize("along", [0.3, 0.5, 0.7])
+def test_the_path_shows_its_times_colour(traj, drawn, mpl_fig, along):
+    """On the path's centre line, a fraction ``along`` of its length from the start (away from the
+    markers), the pixel is the map's colour of that time (opaque: not faded towards what lies
+    under the line)."""
+    p = (traj.robot.base @ traj.tool_pose)[:, :3, 3]
+    length = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(p, axis=0), axis=1))]
+    k = int(np.searchsorted(length, along * length[-1]))
+    x, y = mpl_px(mpl_fig, mpl_fig.axes[0], p[k][None])[0]
+    frac = (traj.t[k] - traj.t[0]) / (traj.t[-1] - traj.t[0])
+    expect = np.array(cm.viridis(frac)[:3]) * 255
+    assert np.abs(drawn[int(y), int(x)] - expect).max() <= 6, (drawn[int(y), int(x)], expect)
