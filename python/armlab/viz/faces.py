@@ -135,7 +135,7 @@ def slice_parts(
     ``axes[part]`` at the planes ``spacing`` (m) apart (:func:`slice_along`). Returns the triangles
     and the kept arrays, grouped by primitive in increasing order."""
     pieces_t, pieces_k = [], []
-    for k in np.unique(part):
+    for k in np.flatnonzero(np.bincount(part)):  # the primitives present, in order
         mine = part == k
         tk, kk = slice_along(tris[mine], [x[mine] for x in keep], axes[k], spacing)
         pieces_t.append(tk)

@@ -47,7 +47,8 @@ def thin(t: np.ndarray, y: np.ndarray, points: int = THIN_POINTS) -> tuple[np.nd
     body = np.arange(1, 1 + m).reshape(-1, k)
     vals = y[body]
     lo, hi = body[np.arange(len(body)), vals.argmin(1)], body[np.arange(len(body)), vals.argmax(1)]
-    keep = np.unique(np.concatenate([[0], lo, hi, np.arange(1 + m, n)]))
+    keep = np.sort(np.concatenate([[0], lo, hi, np.arange(1 + m, n)]))
+    keep = keep[np.r_[True, keep[1:] != keep[:-1]]]  # (np.unique would import numpy.ma: 20 ms)
     return t[keep], y[keep]
 
 

@@ -18,6 +18,7 @@ from mpl_toolkits.mplot3d import Axes3D  # noqa: F401  (registers the "3d" proje
 from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
 from armlab.errors import ArgumentError
+from armlab.viz.arm_faces import shadow_triangles
 from armlab.viz.look import (
     AXIS_COLORS,
     BASE_COLOR,
@@ -33,6 +34,7 @@ from armlab.viz.look import (
     shade,
     view_vector,
 )
+from armlab.viz.raster.camera import equal_limits  # the raster figures frame the same way
 
 __all__ = [
     "PALETTE",
@@ -211,21 +213,11 @@ def update_bounds(
         lo = np.minimum(lo, old[0])
         hi = np.maximum(hi, old[1])
     ax._armlab_bounds = (lo, hi)
-    lo, hi = lo.copy(), hi.copy()
-    if floor_z is not None:
-        lo[2] = min(lo[2], floor_z)
-    span = hi - lo
-    size = max(float(span.max()), 1e-6)
-    pad = 0.06 * size
-    # xy square (turning the view then keeps the frame), z its own height; equal scaling throughout
-    centre = (lo + hi) / 2.0
-    half_xy = max(span[0], span[1]) / 2.0 + pad
-    zlo = lo[2] if floor_z is not None and abs(lo[2] - floor_z) < 1e-12 else lo[2] - pad
-    zhi = hi[2] + pad
-    ax.set_xlim(centre[0] - half_xy, centre[0] + half_xy)
-    ax.set_ylim(centre[1] - half_xy, centre[1] + half_xy)
-    ax.set_zlim(zlo, zhi)
-    ax.set_box_aspect((2 * half_xy, 2 * half_xy, zhi - zlo), zoom=zoom)
+    limits, aspect = equal_limits(lo, hi, floor_z)
+    ax.set_xlim(*limits[0])
+    ax.set_ylim(*limits[1])
+    ax.set_zlim(*limits[2])
+    ax.set_box_aspect(tuple(aspect), zoom=zoom)
 
 
 def draw_floor(ax: Any, z: float, tris: np.ndarray | None) -> None:
@@ -234,11 +226,7 @@ def draw_floor(ax: Any, z: float, tris: np.ndarray | None) -> None:
     ax.zaxis.set_pane_color((0.925, 0.933, 0.945, 1.0))
     if tris is None or not len(tris):
         return
-    above = tris[:, :, 2].max(axis=1) > z + 1e-6
-    flat = tris[above].copy()
-    flat[:, :, 2] = z
-    area = np.cross(flat[:, 1] - flat[:, 0], flat[:, 2] - flat[:, 0])[:, 2]
-    flat = flat[np.abs(area) > 1e-12]  # only faces with an area seen from above
+    flat = shadow_triangles(tris, z)
     if len(flat):
         shadow = Poly3DCollection(
             flat, facecolors=SHADOW_COLOR, edgecolors=SHADOW_COLOR, linewidths=0.3, zorder=0.6
