@@ -297,7 +297,7 @@ impl PyCanvas {
     /// polygons(xy, rgba, edge_width=0.0, edge_rgba=None, clip=None): M closed polygons of K
     /// vertices, xy (M, K, 2) pixels, filled (non-zero rule) in order, rgba a 4-tuple or (M, 4);
     /// with edge_width > 0 pixels each outline also stroked in edge_rgba (4-tuple or (M, 4)) or,
-    /// when None, in the fill colour.
+    /// when None, in the fill colour (polygon and outline then blended once, as one shape).
     #[pyo3(signature = (xy, rgba, edge_width=0.0, edge_rgba=None, clip=None))]
     fn polygons(
         &mut self,

@@ -323,8 +323,10 @@ impl Canvas {
     /// Fills `xy.len() / k` closed polygons of `k` vertices each (polygon i is
     /// `xy[i * k..(i + 1) * k]`, pixels) in order, non-zero rule, polygon i in `rgba.get(i)`.
     /// With `edge_width` > 0 each outline is also stroked that wide (round joins), in `edge`'s
-    /// colour i or, when `edge` is None, in the fill colour. A polygon with a non-finite vertex
-    /// is skipped.
+    /// colour i over the fill or, when `edge` is None, in the fill colour: the polygon and its
+    /// stroke are then one shape (the polygon grown by edge_width / 2, round corners) blended
+    /// once, so a translucent polygon gets no darker rim. A polygon with a non-finite vertex is
+    /// skipped. Coverage is the exact area of each pixel covered (8-bit rounded).
     pub fn polygons(
         &mut self,
         xy: &[[f64; 2]],
@@ -334,25 +336,7 @@ impl Canvas {
         edge: Option<Colors<'_>>,
         clip: Option<Clip>,
     ) -> Result<()> {
-        if k > 0 && xy.len() % k != 0 {
-            return Err(Error::Shape {
-                name: "xy".into(),
-                expected: format!("a whole number of polygons of {k} vertices"),
-                got: format!("{} vertices", xy.len()),
-            });
-        }
-        let m = xy.len().checked_div(k).unwrap_or(0);
-        rgba.check("rgba", m)?;
-        finite("edge_width", edge_width)?;
-        if edge_width < 0.0 {
-            return Err(Error::arg(
-                "edge_width",
-                format!("expected a width >= 0 pixels, got {edge_width}"),
-            ));
-        }
-        if let Some(e) = &edge {
-            e.check("edge_rgba", m)?;
-        }
+        let m = check_polygons(xy, k, &rgba, edge_width, &edge)?;
         let region = self.region(clip)?;
         if region == Region::Empty || m == 0 {
             return Ok(());
@@ -370,7 +354,7 @@ impl Canvas {
         let r = edge_width / 2.0;
         let disc = disc(r);
         let mask = match region {
-            Region::Masked => self.clip_mask.as_ref().map(|(_, m)| m.data()),
+            Region::Masked => self.masks.first().map(|(_, m)| m.data()),
             _ => None,
         };
         let data = self.pixmap.data_mut();
@@ -410,6 +394,36 @@ impl Canvas {
         }
         Ok(())
     }
+}
+
+/// Checks the arguments of [`Canvas::polygons`]; returns the number of polygons.
+fn check_polygons(
+    xy: &[[f64; 2]],
+    k: usize,
+    rgba: &Colors<'_>,
+    edge_width: f64,
+    edge: &Option<Colors<'_>>,
+) -> Result<usize> {
+    if k > 0 && xy.len() % k != 0 {
+        return Err(Error::Shape {
+            name: "xy".into(),
+            expected: format!("a whole number of polygons of {k} vertices"),
+            got: format!("{} vertices", xy.len()),
+        });
+    }
+    let m = xy.len().checked_div(k).unwrap_or(0);
+    rgba.check("rgba", m)?;
+    finite("edge_width", edge_width)?;
+    if edge_width < 0.0 {
+        return Err(Error::arg(
+            "edge_width",
+            format!("expected a width >= 0 pixels, got {edge_width}"),
+        ));
+    }
+    if let Some(e) = edge {
+        e.check("edge_rgba", m)?;
+    }
+    Ok(m)
 }
 
 /// The pixels [x0, x1) x [y0, y1) that polygon `poly` grown by `r` may touch within `lim`, or

@@ -213,8 +213,9 @@ pub(crate) fn paint(c: Color) -> Paint<'static> {
 pub struct Canvas {
     pixmap: Pixmap,
     font: ab_glyph::FontArc,
-    /// The mask of the last clip rectangle used, kept for the next call with the same clip.
-    clip_mask: Option<([f32; 4], Mask)>,
+    /// The masks of the last clip rectangles used, the current one first (at most
+    /// [`MASKS_KEPT`]), kept for later calls with the same clip.
+    masks: Vec<([f32; 4], Mask)>,
     path: Option<PathBuilder>,
     /// The coverage buffer of batches of polygons.
     scan: scan::Scan,
@@ -228,6 +229,9 @@ pub(crate) enum Region {
     Masked,
     Empty,
 }
+
+/// How many clip masks a canvas keeps (one per panel of a figure, typically).
+const MASKS_KEPT: usize = 4;
 
 /// The most pixels a side may have.
 pub const MAX_SIDE: u32 = 16384;
@@ -256,7 +260,7 @@ impl Canvas {
         Ok(Canvas {
             pixmap,
             font,
-            clip_mask: None,
+            masks: Vec::new(),
             path: Some(PathBuilder::new()),
             scan: scan::Scan::default(),
         })
@@ -288,29 +292,35 @@ impl Canvas {
             return Ok(Region::Empty);
         }
         let key = [x0 as f32, y0 as f32, x1 as f32, y1 as f32];
-        let fresh = !matches!(&self.clip_mask, Some((k, _)) if *k == key);
-        if fresh {
-            let rect = Rect::from_ltrb(key[0], key[1], key[2], key[3])
-                .ok_or_else(|| Error::arg("clip", "the clip rectangle is empty"))?;
-            let mut mask = match self.clip_mask.take() {
-                Some((_, mut m)) => {
-                    m.data_mut().fill(0);
-                    m
-                }
-                None => Mask::new(self.width(), self.height())
-                    .ok_or_else(|| Error::arg("clip", "cannot allocate the clip mask"))?,
-            };
-            let path = PathBuilder::from_rect(rect);
-            mask.fill_path(&path, FillRule::Winding, true, Transform::identity());
-            self.clip_mask = Some((key, mask));
+        if let Some(i) = self.masks.iter().position(|(k, _)| *k == key) {
+            self.masks[..=i].rotate_right(1);
+            return Ok(Region::Masked);
         }
+        let rect = Rect::from_ltrb(key[0], key[1], key[2], key[3])
+            .ok_or_else(|| Error::arg("clip", "the clip rectangle is empty"))?;
+        let oldest = if self.masks.len() >= MASKS_KEPT {
+            self.masks.pop()
+        } else {
+            None
+        };
+        let mut mask = match oldest {
+            Some((_, mut m)) => {
+                m.data_mut().fill(0);
+                m
+            }
+            None => Mask::new(self.width(), self.height())
+                .ok_or_else(|| Error::arg("clip", "cannot allocate the clip mask"))?,
+        };
+        let path = PathBuilder::from_rect(rect);
+        mask.fill_path(&path, FillRule::Winding, true, Transform::identity());
+        self.masks.insert(0, (key, mask));
         Ok(Region::Masked)
     }
 
     /// The pixmap to draw on and the mask of `region` (None: no mask).
     pub(crate) fn target(&mut self, region: Region) -> (&mut Pixmap, Option<&Mask>) {
         let mask = match region {
-            Region::Masked => self.clip_mask.as_ref().map(|(_, m)| m),
+            Region::Masked => self.masks.first().map(|(_, m)| m),
             _ => None,
         };
         (&mut self.pixmap, mask)
