@@ -6,12 +6,15 @@
 //! length. Polygons go through [`crate::scan`]: one small coverage buffer per polygon, no
 //! per-polygon set-up of a raster pipeline.
 
-use tiny_skia::{LineJoin, PathBuilder, Stroke, Transform};
+use tiny_skia::{Color, LineJoin, Path, PathBuilder, PathSegment, Point, Stroke, Transform};
 
 use crate::scan::{grown_convex, signed_area2, Scan};
 use crate::{
     color, finite, paint, positive, Canvas, Cap, Clip, Colors, Error, Region, Result, Rgba,
 };
+
+/// The segments of one piece of a long opaque polyline (see `Canvas::stroke_chunked`).
+const CHUNK: usize = 48;
 
 /// The (on, off) pattern of a dashed line and where along it the pen is.
 #[derive(Debug, Clone, Copy)]
@@ -265,16 +268,66 @@ impl Canvas {
             last = Some(*p);
         }
         let stroke = stroke(width, cap);
-        let (pixmap, mask) = self.target(region);
         let pb = match pb.finish() {
             Some(path) => {
-                pixmap.stroke_path(&path, &paint(col), &stroke, Transform::identity(), mask);
+                self.stroke_chunked(&path, col, &stroke, region);
                 path.clear()
             }
             None => PathBuilder::new(),
         };
         self.give_back(pb);
         Ok(())
+    }
+
+    /// Strokes a path of straight lines. An opaque line of many segments is stroked in pieces
+    /// of [`CHUNK`] segments, each piece starting one segment back (so the joins between pieces
+    /// are drawn as joins): a long busy line then costs time in proportion to its length, where
+    /// one fill of its whole outline sorts and sweeps all its edges together. (A translucent
+    /// line is stroked whole: overlapping pieces would show.)
+    fn stroke_chunked(&mut self, path: &Path, col: Color, stroke: &Stroke, region: Region) {
+        let pt = paint(col);
+        let (pixmap, mask) = self.target(region);
+        let id = Transform::identity();
+        if !col.is_opaque() || path.len() <= CHUNK + 1 {
+            pixmap.stroke_path(path, &pt, stroke, id, mask);
+            return;
+        }
+        let mut piece = PathBuilder::with_capacity(CHUNK + 2, CHUNK + 2);
+        let mut prev: Option<Point> = None;
+        let mut count = 0;
+        let flush = |piece: PathBuilder, pixmap: &mut tiny_skia::Pixmap| -> PathBuilder {
+            match piece.finish() {
+                Some(p) => {
+                    pixmap.stroke_path(&p, &pt, stroke, id, mask);
+                    p.clear()
+                }
+                None => PathBuilder::new(),
+            }
+        };
+        for seg in path.segments() {
+            match seg {
+                PathSegment::MoveTo(p) => {
+                    piece.move_to(p.x, p.y);
+                    count = 0;
+                    prev = Some(p);
+                }
+                PathSegment::LineTo(p) => {
+                    if count == CHUNK {
+                        piece = flush(piece, pixmap);
+                        if let Some(q) = prev {
+                            // start one segment back
+                            piece.move_to(q.x, q.y);
+                        }
+                        count = 0;
+                    }
+                    piece.line_to(p.x, p.y);
+                    count += 1;
+                    prev = Some(p);
+                }
+                _ => {}
+            }
+        }
+        flush(piece, pixmap);
     }
 
     /// Strokes separate straight segments `xy[i] = [start, end]` (pixels), segment i in colour
@@ -344,12 +397,7 @@ impl Canvas {
         let (w, h) = (self.width() as i64, self.height() as i64);
         let mut lim = [0, 0, w, h];
         if let (Some(c), Region::Masked) = (clip, region) {
-            lim = [
-                (c[0].floor() as i64).max(0),
-                (c[1].floor() as i64).max(0),
-                (c[2].ceil() as i64).min(w),
-                (c[3].ceil() as i64).min(h),
-            ];
+            lim = clip_limits(c, w, h);
         }
         let r = edge_width / 2.0;
         let disc = disc(r);
@@ -394,6 +442,17 @@ impl Canvas {
         }
         Ok(())
     }
+}
+
+/// The pixels [x0, x1) x [y0, y1) of the canvas (w x h) that the clip rectangle `c` touches.
+fn clip_limits(c: Clip, w: i64, h: i64) -> [i64; 4] {
+    let clamp = |v: f64| v.clamp(-1e9, 1e9) as i64;
+    [
+        clamp(c[0].floor()).max(0),
+        clamp(c[1].floor()).max(0),
+        clamp(c[2].ceil()).min(w),
+        clamp(c[3].ceil()).min(h),
+    ]
 }
 
 /// Checks the arguments of [`Canvas::polygons`]; returns the number of polygons.

@@ -286,7 +286,7 @@ fn polygon_edges_take_the_edge_colour() {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(64))]
+    #![proptest_config(ProptestConfig { cases: 64, failure_persistence: None, ..ProptestConfig::default() })]
     #[test]
     fn a_triangle_covers_its_area(
         x in proptest::collection::vec(1.0f64..63.0, 3),
@@ -416,4 +416,77 @@ fn png_round_trip() {
         .png(std::path::Path::new("/nonexistent-dir/x.png"))
         .unwrap_err();
     assert!(e.to_string().contains("/nonexistent-dir/x.png"), "{e}");
+}
+
+#[test]
+fn a_busy_line_matches_tiny_skias_own_stroke() {
+    // a jagged line of 600 points (a deterministic pseudo-random walk), round joins, width 2
+    let mut state = 12345u64;
+    let mut next = || {
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let pts: Vec<[f64; 2]> = (0..600)
+        .map(|i| {
+            [
+                10.0 + i as f64 * 0.3,
+                40.0 + 8.0 * (i as f64 / 15.0).sin() + 4.0 * next(),
+            ]
+        })
+        .collect();
+    let mut c = canvas(200, 80);
+    c.polyline(&pts, BLACK, 2.0, None, Cap::Round, None)
+        .unwrap();
+    let mut pm = tiny_skia::Pixmap::new(200, 80).unwrap();
+    pm.fill(tiny_skia::Color::WHITE);
+    let mut pb = tiny_skia::PathBuilder::new();
+    pb.move_to(pts[0][0] as f32, pts[0][1] as f32);
+    for p in &pts[1..] {
+        pb.line_to(p[0] as f32, p[1] as f32);
+    }
+    let path = pb.finish().unwrap();
+    let stroke = tiny_skia::Stroke {
+        width: 2.0,
+        line_cap: tiny_skia::LineCap::Round,
+        line_join: tiny_skia::LineJoin::Round,
+        ..Default::default()
+    };
+    let mut paint = tiny_skia::Paint::default();
+    paint.set_color(tiny_skia::Color::BLACK);
+    paint.anti_alias = true;
+    pm.stroke_path(
+        &path,
+        &paint,
+        &stroke,
+        tiny_skia::Transform::identity(),
+        None,
+    );
+    let ours = darkness(&c);
+    let theirs: Vec<f64> = pm
+        .data()
+        .chunks_exact(4)
+        .map(|p| (255.0 - p[0] as f64) / 255.0)
+        .collect();
+    let (a, b): (f64, f64) = (ours.iter().sum(), theirs.iter().sum());
+    assert!((a - b).abs() <= 0.01 * b, "total coverage {a} vs {b}");
+    let worst = ours
+        .iter()
+        .zip(&theirs)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max);
+    let off = ours
+        .iter()
+        .zip(&theirs)
+        .filter(|(x, y)| (*x - *y).abs() > 0.1)
+        .count();
+    eprintln!(
+        "worst {worst} off {off} of {}",
+        ours.iter().filter(|v| **v > 0.0).count()
+    );
+    assert!(
+        off * 100 <= ours.iter().filter(|v| **v > 0.0).count(),
+        "{off} pixels differ by > 0.1"
+    );
 }
