@@ -512,7 +512,7 @@ fn disc(r: f64) -> Vec<[f64; 2]> {
     if r <= 0.0 {
         return Vec::new();
     }
-    let n = ((r * 8.0).ceil() as usize + 8).clamp(8, 64);
+    let n = (r * 8.0 + 8.0).ceil().clamp(8.0, 64.0) as usize;
     let mut pts: Vec<[f64; 2]> = (0..n)
         .map(|j| {
             let a = std::f64::consts::TAU * j as f64 / n as f64;

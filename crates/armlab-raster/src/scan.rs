@@ -48,7 +48,8 @@ pub(crate) fn grown_convex(poly: &[[f64; 2]], r: f64, sign: f64, out: &mut Vec<[
     } else {
         1.0
     };
-    let step = step.min(std::f64::consts::FRAC_PI_4);
+    // (at least 1/64 radian: a wider outline is no smoother on screen)
+    let step = step.clamp(1.0 / 64.0, std::f64::consts::FRAC_PI_4);
     let normal = |a: [f64; 2], b: [f64; 2]| -> Option<[f64; 2]> {
         let d = [b[0] - a[0], b[1] - a[1]];
         let len = (d[0] * d[0] + d[1] * d[1]).sqrt();
@@ -78,7 +79,7 @@ pub(crate) fn grown_convex(poly: &[[f64; 2]], r: f64, sign: f64, out: &mut Vec<[
         if turn < -1e-9 {
             return false; // a reflex vertex: not convex
         }
-        let steps = (turn / step).ceil().max(1.0) as usize;
+        let steps = (turn / step).ceil().clamp(1.0, 512.0) as usize;
         let (sin, cos) = (turn / steps as f64).sin_cos();
         let mut v = n_prev;
         out.push([p[0] + r * v[0], p[1] + r * v[1]]);

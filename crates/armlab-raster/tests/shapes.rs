@@ -490,3 +490,26 @@ fn a_busy_line_matches_tiny_skias_own_stroke() {
         "{off} pixels differ by > 0.1"
     );
 }
+
+#[test]
+fn absurd_widths_draw_without_running_away() {
+    let mut c = canvas(40, 20);
+    let small = [[5.0, 5.0], [9.0, 5.0], [5.0, 9.0]];
+    for w in [1e6, 1e30, 1e300] {
+        c.polygons(&small, 3, Colors::One(BLACK), w, None, None)
+            .unwrap();
+        let red = Colors::One([1.0, 0.0, 0.0, 0.5]);
+        c.polygons(&small, 3, Colors::One(BLACK), w, Some(red), None)
+            .unwrap();
+        c.polyline(&small, BLACK, w, Some([1.0, w]), Cap::Round, None)
+            .unwrap();
+        c.segments(
+            &[[small[0], small[1]]],
+            Colors::One(BLACK),
+            w,
+            Cap::Square,
+            None,
+        )
+        .unwrap();
+    }
+}
