@@ -254,9 +254,12 @@ impl Canvas {
                 format!("expected the bytes of a TrueType/OpenType file: {e}"),
             )
         })?;
-        let mut pixmap = Pixmap::new(width, height)
-            .ok_or_else(|| Error::arg("width", "the picture is too large to allocate"))?;
-        pixmap.fill(Color::WHITE);
+        // opaque white, premultiplied: every byte 255 (one pass over the memory)
+        let size = tiny_skia::IntSize::from_wh(width, height)
+            .ok_or_else(|| Error::arg("width", "the picture is too large"))?;
+        let data = vec![255u8; width as usize * height as usize * 4];
+        let pixmap = Pixmap::from_vec(data, size)
+            .ok_or_else(|| Error::arg("width", "the picture is too large"))?;
         Ok(Canvas {
             pixmap,
             font,

@@ -42,14 +42,14 @@ pub(crate) fn grown_convex(poly: &[[f64; 2]], r: f64, sign: f64, out: &mut Vec<[
     if n < 3 {
         return false;
     }
-    // the arc step: at most 45 degrees, and the chord within 0.05 px of the circle
+    // the arc step: at most 90 degrees, and the chord within 0.05 px of the circle
     let step = if r > 0.1 {
         2.0 * (1.0 - 0.05 / r).acos()
     } else {
         1.0
     };
     // (at least 1/64 radian: a wider outline is no smoother on screen)
-    let step = step.clamp(1.0 / 64.0, std::f64::consts::FRAC_PI_4);
+    let step = step.clamp(1.0 / 64.0, std::f64::consts::FRAC_PI_2);
     let normal = |a: [f64; 2], b: [f64; 2]| -> Option<[f64; 2]> {
         let d = [b[0] - a[0], b[1] - a[1]];
         let len = (d[0] * d[0] + d[1] * d[1]).sqrt();
