@@ -16,15 +16,7 @@ from armlab._extras import message
 from armlab.cli._common import fail
 from armlab.errors import ArmlabError, MissingExtraError
 
-__all__ = ["FIGURES", "check_plotting", "write_figures"]
-
-#: The figures of a run, in the order they are written (``<stem>_<figure>.png``), with the raster
-#: module and function drawing each PNG and the matplotlib function drawing its SVG copy.
-FIGURES = {
-    "responses": ("time", "draw_joint_responses", "plot_joint_responses"),
-    "trajectory": ("time", "draw_trajectory", "plot_trajectory"),
-    "tool_path": ("tool_path", "draw_tool_path", "plot_tool_path"),
-}
+__all__ = ["check_plotting", "write_figures"]
 
 
 def check_plotting() -> None:
@@ -52,19 +44,20 @@ def write_figures(traj: Any, out: Path, stem: str, *, svg: bool = False) -> list
     ``out/<stem>_<figure>.png`` and, with ``svg``, SVG files beside them (drawn by matplotlib: an
     SVG of a long run costs several times its PNG); returns the paths written. A figure that
     cannot be drawn or written ends the command with one ``error:`` line naming it."""
-    import importlib
+    from armlab.viz.raster import RUN_FIGURES, draw_run_figure
 
     check_plotting()
     _make_folder(out)
     written: list[Path] = []
-    for name, (module, raster, _) in FIGURES.items():
+    for name in RUN_FIGURES:
         path = out / f"{stem}_{name}.png"
-        draw = getattr(importlib.import_module(f"armlab.viz.raster.{module}"), raster)
-        written.append(_drawn(name, draw, traj, path))
+        written.append(
+            _drawn(name, lambda t, p, name=name: draw_run_figure(name, t, p), traj, path)
+        )
     if svg:
         from armlab import viz
 
-        for name, (_, _, plot) in FIGURES.items():
+        for name, (_, _, plot) in RUN_FIGURES.items():
             path = out / f"{stem}_{name}.svg"
             _drawn(name, getattr(viz, plot), traj, path)
             written.append(path)

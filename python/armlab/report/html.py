@@ -62,13 +62,29 @@ class Page:
         buf = io.BytesIO()
         fmt = "svg" if self.svg else "png"
         fig.savefig(buf, format=fmt, dpi=dpi or self.dpi, facecolor="white")
+        return self._figure_html(buf.getvalue(), "image/svg+xml" if self.svg else "image/png",
+                                 ident, caption, alt)  # fmt: skip
+
+    def image(
+        self, png: bytes, ident: str, caption: str, *, alt: str = "", width: int | None = None
+    ) -> str:
+        """The next numbered figure from a PNG file's bytes ``png`` (a raster figure of
+        :mod:`armlab.viz.raster`), shown ``width`` px wide (its own width when None), with the
+        ``caption`` (HTML) and ``alt`` text (the caption's text when empty)."""
+        self.figures += 1
+        return self._figure_html(png, "image/png", ident, caption, alt, width)
+
+    def _figure_html(
+        self, data: bytes, mime: str, ident: str, caption: str, alt: str, width: int | None = None
+    ) -> str:
         return _ENV.get_template("figure.html.j2").render(
             ident=ident,
-            mime="image/svg+xml" if self.svg else "image/png",
-            png_base64=base64.b64encode(buf.getvalue()).decode("ascii"),
+            mime=mime,
+            png_base64=base64.b64encode(data).decode("ascii"),
             alt=alt or strip_tags(caption),
             number=self.figures,
             caption=Markup(caption),
+            width=width,
         )
 
     def table(

@@ -63,21 +63,43 @@ def _metrics_table(page: Page, ident: str, caption: str, traj: Any, m: Any, robo
     return page.table(ident, caption, header, rows, cls="compact")
 
 
+def _figure(page: Page, which: str, traj: Any, ident: str, caption: str, dpi: int | None = None,
+            **kw: Any) -> str:  # fmt: skip
+    """One figure of a run: drawn by the raster figures for a PNG page (shown as large as the
+    page's ``dpi`` makes a matplotlib figure; drawn at 150 dpi, sharper), by matplotlib for an SVG
+    page."""
+    import tempfile
+    from pathlib import Path
+
+    from armlab.viz.raster import RUN_FIGURES, draw_run_figure
+
+    if page.svg:
+        from armlab import viz
+
+        plot = getattr(viz, RUN_FIGURES[which][2])
+        return page.figure(plot(traj, **kw), ident, caption, dpi=dpi)
+    from armlab.viz.raster.canvas import DPI
+
+    with tempfile.TemporaryDirectory(prefix="armlab-report-") as folder:
+        png = draw_run_figure(which, traj, Path(folder) / f"{ident}.png", **kw).read_bytes()
+    width = int.from_bytes(png[16:20], "big")  # the IHDR chunk's width
+    return page.image(png, ident, caption, width=round(width * (dpi or page.dpi) / DPI))
+
+
 def write(ctx: dict[str, Any], page: Page) -> str:
     """The figures and metrics tables of both runs (effort limits on, then off)."""
-    from armlab import viz
-
     robot = ctx["robot"]
     tl, tu = ctx["traj"], ctx["traj_unlimited"]
     out = []
     out.append(
-        page.figure(
-            viz.plot_joint_responses(
-                tl, title=f"{robot.name}: PD step responses with the design's effort limits"
-            ),
+        _figure(
+            page,
+            "responses",
+            tl,
             "fig-pd-responses",
             "Joint positions against their step references (the report's Scope0 … Scope3) with the "
             "design's effort limits, and the ±2 % settling band.",
+            title=f"{robot.name}: PD step responses with the design's effort limits",
         )
     )
     out.append(
@@ -94,12 +116,13 @@ def write(ctx: dict[str, Any], page: Page) -> str:
         )
     )
     out.append(
-        page.figure(
-            viz.plot_joint_responses(
-                tu, title=f"{robot.name}: PD step responses without effort limits"
-            ),
+        _figure(
+            page,
+            "responses",
+            tu,
             "fig-pd-responses-unlimited",
             "The same experiment without effort limits.",
+            title=f"{robot.name}: PD step responses without effort limits",
         )
     )
     out.append(
@@ -113,24 +136,27 @@ def write(ctx: dict[str, Any], page: Page) -> str:
         )
     )
     out.append(
-        page.figure(
-            viz.plot_trajectory(
-                tl,
-                quantities=("qd", "tau", "error"),
-                title=f"{robot.name}: velocities, efforts and errors (effort limits on)",
-            ),
+        _figure(
+            page,
+            "trajectory",
+            tl,
             "fig-pd-trajectory",
             "Joint velocities, efforts (dotted: the effort limits) and tracking errors over time, "
             "with the design's effort limits.",
+            quantities=("qd", "tau", "error"),
+            title=f"{robot.name}: velocities, efforts and errors (effort limits on)",
         )
     )
     out.append(
-        page.figure(
-            viz.plot_tool_path(tl, title=f"{robot.name}: tool path during the step"),
+        _figure(
+            page,
+            "tool_path",
+            tl,
             "fig-pd-tool-path",
             "The tool point's path during the experiment (colour: time), over the arm at its first "
             "(faint) and last pose.",
             dpi=max(page.dpi - 20, 60),
+            title=f"{robot.name}: tool path during the step",
         )
     )
     return "".join(out)
