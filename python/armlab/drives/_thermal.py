@@ -11,14 +11,42 @@ import numpy as np
 __all__ = ["winding_torque"]
 
 
-def _filter_uniform(a: float, ubar: np.ndarray) -> np.ndarray:
-    """``x_{k+1} = a x_k + (1 - a) ubar_k`` from ``x_0 = 0``, (len(ubar) + 1,): the recurrence run
-    by :func:`scipy.signal.lfilter` (a start ``x_0`` adds ``x_0 a^k``, the response to it alone)."""
-    from scipy.signal import lfilter
+#: The largest decay exponent (``-log a`` times the samples) one block of :func:`_filter_uniform`
+#: spans: ``a^-k`` stays below e^40 (no overflow, and the sums keep their relative precision).
+_BLOCK_EXPONENT = 40.0
 
-    out = np.empty(ubar.size + 1)
+
+def _filter_uniform(a: float, ubar: np.ndarray, powers: np.ndarray | None = None) -> np.ndarray:
+    """``x_{k+1} = a x_k + (1 - a) ubar_k`` from ``x_0 = 0``, (len(ubar) + 1,), for ``0 < a < 1``
+    and ``ubar >= 0`` (squares of torques): in closed form by blocks, ``x_{s+k} = a^k (x_s + (1 -
+    a) sum_{j<k} a^{-(j+1)} ubar_{s+j})``, each block short enough that ``a^-k`` stays below
+    ``e^40``; the sum's terms are all non-negative, so it keeps its relative precision (scipy's
+    ``lfilter`` runs the same recurrence, but importing scipy.signal takes about a second).
+    ``powers``: ``a^k`` for k = 0..len(ubar), when the caller has them (one block then, if the last
+    is above ``e^-40``)."""
+    n = ubar.size
+    out = np.empty(n + 1)
     out[0] = 0.0
-    out[1:] = lfilter([1.0 - a], [1.0, -a], ubar)
+    if n == 0:
+        return out
+    if not 0.0 < a < 1.0:
+        x = 0.0
+        for k in range(n):  # a = 0 (no memory) or 1 (no decay): the recurrence itself
+            x = a * x + (1.0 - a) * ubar[k]
+            out[k + 1] = x
+        return out
+    if powers is not None and powers.size == n + 1 and powers[-1] > np.exp(-_BLOCK_EXPONENT):
+        out[1:] = powers[1:] * ((1.0 - a) * np.cumsum(ubar / powers[1:]))
+        return out
+    rate = -np.log(a)
+    block = max(1, int(_BLOCK_EXPONENT / rate))
+    x = 0.0
+    for s in range(0, n, block):
+        u = ubar[s : s + block]
+        k = np.arange(1, u.size + 1)
+        grow = np.exp(k * rate)  # a^-k
+        out[s + 1 : s + 1 + u.size] = (x + (1.0 - a) * np.cumsum(u * grow)) / grow
+        x = out[s + u.size]
     return out
 
 
@@ -53,7 +81,7 @@ def winding_torque(
     uniform, a, decay, start = grid if grid is not None else _winding_grid(t, time_constant)
     ubar = 0.5 * (u[1:] + u[:-1])
     if uniform:  # the response to the load from rest, plus the start's own decay x0 a^k
-        rest = _filter_uniform(a, ubar)
+        rest = _filter_uniform(a, ubar, start)
         x0 = rest[-1] / (1.0 - decay) if decay < 1.0 else float(ubar.mean())
         x = rest + x0 * start
         return float(np.sqrt(x.max()))
