@@ -28,9 +28,18 @@ pub(crate) fn to_py_err(err: Error) -> PyErr {
 
 /// Runs `f`, turning a panic into `NumericalError` and a core error into its Python class.
 pub(crate) fn guard<T>(f: impl FnOnce() -> armlab_core::Result<T>) -> PyResult<T> {
+    caught(f, to_py_err, "armlab core")
+}
+
+/// Runs `f`: its error becomes a Python exception by `to_py`, and a panic `NumericalError`
+/// ("internal error in <part>: <the panic's message>"), so that no panic reaches Python.
+pub(crate) fn caught<T, E>(
+    f: impl FnOnce() -> Result<T, E>,
+    to_py: impl FnOnce(E) -> PyErr,
+    part: &str,
+) -> PyResult<T> {
     match catch_unwind(AssertUnwindSafe(f)) {
-        Ok(Ok(v)) => Ok(v),
-        Ok(Err(e)) => Err(to_py_err(e)),
+        Ok(r) => r.map_err(to_py),
         Err(p) => {
             let what = p
                 .downcast_ref::<&str>()
@@ -38,7 +47,7 @@ pub(crate) fn guard<T>(f: impl FnOnce() -> armlab_core::Result<T>) -> PyResult<T
                 .or_else(|| p.downcast_ref::<String>().cloned())
                 .unwrap_or_else(|| "unknown".to_string());
             Err(NumericalError::new_err(format!(
-                "internal error in armlab core: {what}"
+                "internal error in {part}: {what}"
             )))
         }
     }

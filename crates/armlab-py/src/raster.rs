@@ -2,15 +2,13 @@
 //! Python. Arrays and tuples in, checked here for shape; everything else is checked by the canvas;
 //! its errors become `ArgumentError`, `ShapeError` or `OSError`, a panic `NumericalError`.
 
-use std::panic::{catch_unwind, AssertUnwindSafe};
-
 use armlab_raster::{Canvas, Cap, Colors, Error, Rgba, VAlign};
 use numpy::{PyArray3, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::exceptions::PyOSError;
 use pyo3::prelude::*;
 use pyo3::types::PyBytes;
 
-use crate::errors::NumericalError;
+use crate::errors::{caught, NumericalError};
 use crate::{fast_f64_array, ArgumentError, ShapeError};
 
 /// A canvas error as the matching Python exception.
@@ -31,19 +29,7 @@ fn to_py(err: Error) -> PyErr {
 
 /// Runs `f`, a panic becoming `NumericalError` and a canvas error its Python class.
 fn run<T>(f: impl FnOnce() -> armlab_raster::Result<T>) -> PyResult<T> {
-    match catch_unwind(AssertUnwindSafe(f)) {
-        Ok(r) => r.map_err(to_py),
-        Err(p) => {
-            let what = p
-                .downcast_ref::<&str>()
-                .map(|s| s.to_string())
-                .or_else(|| p.downcast_ref::<String>().cloned())
-                .unwrap_or_else(|| "unknown".to_string());
-            Err(NumericalError::new_err(format!(
-                "internal error in armlab's canvas: {what}"
-            )))
-        }
-    }
+    caught(f, to_py, "armlab's canvas")
 }
 
 /// A shape as Python prints it: "(5,)", "(5, 3)".
