@@ -95,6 +95,17 @@ def test_limits_are_matplotlibs_autoscaling():
     assert np.allclose(p.ylim, ax.get_ylim(), rtol=0, atol=1e-12)
 
 
+@pytest.mark.parametrize("level", [3.0, 0.0, -2.0, 1e-3])
+def test_limits_of_a_flat_line_are_matplotlibs(level):
+    t = np.linspace(0.0, 2.0, 11)
+    ax = Figure().add_subplot()
+    ax.plot(t, np.full_like(t, level))
+    p = panels.Panel((0.0, 0.0, 100.0, 100.0))
+    p.line(t, np.full_like(t, level), "#000000")
+    p.finish()
+    assert np.allclose(p.ylim, ax.get_ylim(), rtol=1e-12, atol=1e-15)
+
+
 def _read(path) -> np.ndarray:
     from PIL import Image
 

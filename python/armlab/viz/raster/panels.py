@@ -157,10 +157,11 @@ class Panel:
 
 def _with_margins(lo: float, hi: float, margin: float = 0.05) -> tuple[float, float]:
     """The range ``lo..hi`` widened by ``margin`` of its span on each side (matplotlib's
-    ``axes.xmargin``); a single value gets matplotlib's ±10 % (or ±0.1 around 0)... as a range."""
+    ``axes.xmargin``). A flat range (a joint held still) is first opened as matplotlib opens it,
+    by 5 % of its value on each side (0.05 around 0)."""
     if hi - lo <= 1e-15 * max(abs(lo), abs(hi), 1.0):
-        d = 0.1 * abs(lo) if lo != 0 else 0.1
-        return (lo - d, hi + d)
+        d = 0.05 * abs(lo) if lo != 0 else 0.05
+        lo, hi = lo - d, hi + d
     d = margin * (hi - lo)
     return (lo - d, hi + d)
 
